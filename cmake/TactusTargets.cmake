@@ -1,0 +1,39 @@
+# tactus_set_warnings(target): the project's warning set (errors with TACTUS_WERROR).
+function(tactus_set_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+                                           -Wold-style-cast -Wcast-align -Woverloaded-virtual
+                                           $<$<BOOL:${TACTUS_WERROR}>:-Werror>)
+endfunction()
+
+# tactus_add_library(NAME <short> SOURCES ...): static library tactus_<short>, alias tactus::<short>,
+# public headers under <dir>/include, installed and exported.
+function(tactus_add_library)
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES" ${ARGN})
+  set(target tactus_${ARG_NAME})
+  add_library(${target} STATIC ${ARG_SOURCES})
+  add_library(tactus::${ARG_NAME} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${ARG_NAME} OUTPUT_NAME tactus_${ARG_NAME})
+  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_compile_features(${target} PUBLIC cxx_std_20)
+  tactus_set_warnings(${target})
+  set_property(GLOBAL APPEND PROPERTY TACTUS_EXPORTED_TARGETS ${target})
+  install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endfunction()
+
+# tactus_add_test(NAME <name> SOURCES ... LIBS ... [LABELS ...]): one GoogleTest executable whose
+# tests are registered with CTest one by one.
+function(tactus_add_test)
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${ARG_NAME} ${ARG_SOURCES})
+  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
+  tactus_set_warnings(${ARG_NAME})
+  target_compile_definitions(${ARG_NAME} PRIVATE TACTUS_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
+                                                 TACTUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  include(GoogleTest)
+  if(ARG_LABELS)
+    gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+  else()
+    gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 60)
+  endif()
+endfunction()

@@ -1,0 +1,8 @@
+tactus_add_library(NAME core SOURCES
+  src/clock.cpp
+  src/stats.cpp
+  src/periodic.cpp
+  src/mesh.cpp
+  src/scene.cpp)
+target_link_libraries(tactus_core PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader
+                                  PUBLIC Threads::Threads)

@@ -1,0 +1,112 @@
+// The scene file (DESIGN.md's contract) parsed into plain types. Unknown keys, wrong types, NaN and
+// missing files are errors naming the key path ("objects[1].material.kd[2]").
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tactus/core/mesh.hpp"
+#include "tactus/core/result.hpp"
+#include "tactus/core/vec.hpp"
+
+namespace tactus {
+
+struct Camera {
+  Vec3 position{0.0, 0.3, 1.0};
+  Vec3 target{0.0, 0.0, 0.0};
+  Vec3 up{0.0, 1.0, 0.0};
+  double fov_y_deg = 60.0;
+  double near_m = 0.01;
+  double far_m = 10.0;
+};
+
+struct Fog {
+  Rgb color{0.5, 0.5, 0.5};
+  double start_m = 1.0;
+  double end_m = 5.0;
+};
+
+enum class LightType { point, directional };
+
+struct Light {
+  LightType type = LightType::point;
+  Vec3 position{1.0, 1.0, 1.0};    // point
+  Vec3 direction{0.0, -1.0, 0.0};  // directional: the direction light travels
+  Rgb intensity{1.0, 1.0, 1.0};
+  std::array<double, 3> attenuation{1.0, 0.0, 0.0};  // f(d) = min(1, 1/(c0 + c1 d + c2 d²))
+};
+
+enum class Shading { wireframe, flat, gouraud, phong };
+[[nodiscard]] const char* to_string(Shading s) noexcept;
+[[nodiscard]] std::optional<Shading> parse_shading(const std::string& s) noexcept;
+
+struct Material {
+  Rgb ka{1.0, 1.0, 1.0};
+  Rgb kd{0.8, 0.8, 0.8};
+  Rgb ks{0.0, 0.0, 0.0};
+  double shininess = 32.0;
+};
+
+struct HapticMaterial {
+  double stiffness_n_per_m = 800.0;
+  double damping_n_s_per_m = 0.0;
+  double static_friction = 0.0;
+  double dynamic_friction = 0.0;
+  bool force_shading = false;
+};
+
+/// translate, then rotate (degrees about X, then Y, then Z: R = Rz·Ry·Rx), then scale:
+/// p_world = T · R · S · p_object.
+struct Transform {
+  Vec3 translate_m;
+  Vec3 rotate_deg;
+  Vec3 scale{1.0, 1.0, 1.0};
+
+  /// Column-major 4×4 matrix (OpenGL convention).
+  [[nodiscard]] std::array<double, 16> matrix() const noexcept;
+  [[nodiscard]] Vec3 apply_point(const Vec3& p) const noexcept;
+  /// Transforms a normal by the inverse transpose and renormalises it.
+  [[nodiscard]] Vec3 apply_normal(const Vec3& n) const noexcept;
+};
+
+struct MeshSource {
+  std::filesystem::path file;          // absolute after loading, empty for a built-in
+  std::optional<BuiltinShape> builtin;
+};
+
+struct SceneObject {
+  std::string name;
+  MeshSource mesh_source;
+  Mesh mesh;  // loaded, object space
+  Transform transform;
+  std::optional<Material> material;      // absent: not drawn
+  std::optional<HapticMaterial> haptic;  // absent: not touchable
+};
+
+struct HapticsConfig {
+  double proxy_radius_m = 0.002;
+};
+
+struct Scene {
+  Camera camera;
+  Rgb ambient{0.1, 0.1, 0.1};
+  std::optional<Fog> fog;
+  std::vector<Light> lights;
+  Shading shading = Shading::phong;
+  HapticsConfig haptics;
+  std::vector<SceneObject> objects;
+};
+
+/// Parses scene JSON text; mesh files resolve relative to `base_dir`. `origin` names the text in
+/// error messages (usually the file name).
+[[nodiscard]] Result<Scene> parse_scene(const std::string& json_text, const std::filesystem::path& base_dir,
+                                        const std::string& origin = "scene");
+[[nodiscard]] Result<Scene> load_scene(const std::filesystem::path& path);
+
+/// The built-in demo scene: a lit sphere resting above a floor plane, both touchable.
+[[nodiscard]] Scene demo_scene();
+
+}  // namespace tactus

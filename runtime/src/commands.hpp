@@ -1,0 +1,23 @@
+// Each subcommand of the `tactus` executable lives in its own cmd_*.cpp and registers itself on the
+// CLI11 app through one of these functions. A command's callback stores its exit status in
+// `exit_code`; on error it prints exactly one line "tactus <cmd>: <what is wrong>" to stderr and
+// sets a non-zero status.
+#pragma once
+
+namespace CLI {
+class App;
+}
+
+namespace tactus::cli {
+
+void add_run_command(CLI::App& app, int& exit_code);          // cmd_run.cpp
+void add_latency_command(CLI::App& app, int& exit_code);      // cmd_latency.cpp
+void add_replay_command(CLI::App& app, int& exit_code);       // cmd_replay.cpp      (haptics)
+void add_bench_haptics_command(CLI::App& bench, int& exit_code);  // cmd_bench_haptics.cpp
+void add_render_command(CLI::App& app, int& exit_code);       // cmd_render.cpp      (render)
+void add_bench_render_command(CLI::App& bench, int& exit_code);   // cmd_bench_render.cpp
+void add_bottleneck_command(CLI::App& app, int& exit_code);   // cmd_bottleneck.cpp
+void add_devices_command(CLI::App& app, int& exit_code);      // cmd_devices.cpp     (drivers)
+void add_hid_command(CLI::App& app, int& exit_code);          // cmd_hid.cpp
+
+}  // namespace tactus::cli

@@ -1,0 +1,19 @@
+// Interim registration until this command lands.
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "commands.hpp"
+
+namespace tactus::cli {
+
+void add_run_command(CLI::App& app, int& exit_code) {
+  auto* sub = app.add_subcommand("run", "(not built yet)");
+  sub->allow_extras();
+  sub->callback([&exit_code] {
+    std::cerr << "tactus run: this command is not built yet\n";
+    exit_code = 2;
+  });
+}
+
+}  // namespace tactus::cli

@@ -1,0 +1,12 @@
+# tactus::drivers — transports (libusb, termios, libevdev, hidapi), pure codecs, drivers, the
+# supported-device table and the prober. Device-library types stay in src/.
+tactus_add_library(NAME drivers SOURCES
+  src/transport.cpp)
+target_include_directories(tactus_drivers PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(tactus_drivers
+  PUBLIC tactus::core
+  PRIVATE PkgConfig::LIBUSB PkgConfig::HIDAPI PkgConfig::LIBEVDEV PkgConfig::LIBUDEV)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hid/CMakeLists.txt)
+  add_subdirectory(hid)
+endif()

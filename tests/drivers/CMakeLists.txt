@@ -1,0 +1,9 @@
+# Tests of drivers/ and sim/: codecs against golden bytes, drivers against their twins, faults.
+tactus_add_test(NAME tactus_drivers_tests
+  SOURCES transport_test.cpp
+  LIBS tactus::drivers tactus::sim
+  LABELS drivers)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hid/CMakeLists.txt)
+  add_subdirectory(hid)
+endif()

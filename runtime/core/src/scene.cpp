@@ -359,7 +359,7 @@ Result<Scene> parse_scene(const std::string& json_text, const std::filesystem::p
   json j;
   try {
     j = json::parse(json_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, or out_of_range for a number that overflows
     return Error{origin + ": not valid JSON: " + e.what()};
   }
   try {

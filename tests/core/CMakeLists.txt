@@ -1,0 +1,9 @@
+tactus_add_test(NAME core_tests SOURCES
+  histogram_test.cpp
+  periodic_test.cpp
+  mesh_test.cpp
+  scene_test.cpp
+  LIBS tactus::core)
+
+# The triple buffer under concurrent stress: labelled so the TSan job can pick it out.
+tactus_add_test(NAME triple_buffer_tests SOURCES triple_buffer_test.cpp LIBS tactus::core LABELS concurrency)

@@ -1,0 +1,161 @@
+#include "tactus/core/scene.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace tactus {
+namespace {
+
+std::string error_of(const std::string& json, const std::filesystem::path& dir = std::filesystem::temp_directory_path()) {
+  auto r = parse_scene(json, dir, "test.json");
+  EXPECT_FALSE(r.ok()) << "expected an error for: " << json;
+  return r.ok() ? std::string() : r.error().message;
+}
+
+TEST(Scene, ContractExampleParses) {
+  const auto dir = std::filesystem::temp_directory_path() / "tactus_scene_test";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "tri.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  const std::string text = R"({
+    "camera":  {"position":[0,0.3,1], "target":[0,0,0], "up":[0,1,0], "fov_y_deg":60, "near":0.01, "far":10},
+    "ambient": [0.1,0.1,0.1],
+    "fog":     {"color":[0.5,0.5,0.5], "start":1.0, "end":5.0},
+    "lights":  [{"type":"point", "position":[1,1,1], "intensity":[1,1,1], "attenuation":[1,0,0]},
+                {"type":"directional", "direction":[0,-1,0], "intensity":[0.5,0.5,0.5]}],
+    "shading": "gouraud",
+    "haptics": {"proxy_radius": 0.002},
+    "objects": [{"name":"ring",
+                 "mesh": {"builtin":"torus", "ring_radius":0.5, "tube_radius":0.15, "ring_segments":30, "tube_segments":10},
+                 "transform": {"translate":[0,0,0], "rotate_deg":[0,0,0], "scale":1},
+                 "material": {"ka":[1,1,1], "kd":[0.8,0.2,0.2], "ks":[1,1,1], "shininess":32},
+                 "haptic": {"stiffness":800, "damping":0, "static_friction":0.2, "dynamic_friction":0.1,
+                            "force_shading":true}},
+                {"name":"tri", "mesh": {"file":"tri.obj"}, "material": {}}] })";
+  auto r = parse_scene(text, dir, "example.json");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  const Scene& s = *r;
+  EXPECT_EQ(s.shading, Shading::gouraud);
+  ASSERT_EQ(s.lights.size(), 2u);
+  EXPECT_EQ(s.lights[1].type, LightType::directional);
+  ASSERT_TRUE(s.fog.has_value());
+  EXPECT_DOUBLE_EQ(s.fog->end_m, 5.0);
+  ASSERT_EQ(s.objects.size(), 2u);
+  EXPECT_EQ(s.objects[0].mesh.triangle_count(), 600u);
+  ASSERT_TRUE(s.objects[0].haptic.has_value());
+  EXPECT_TRUE(s.objects[0].haptic->force_shading);
+  EXPECT_DOUBLE_EQ(s.objects[0].haptic->static_friction, 0.2);
+  EXPECT_FALSE(s.objects[1].haptic.has_value()) << "no haptic block: not touchable";
+  EXPECT_EQ(s.objects[1].mesh.triangle_count(), 1u);
+  EXPECT_EQ(s.objects[1].mesh_source.file, dir / "tri.obj");
+}
+
+TEST(Scene, EmptyObjectGivesDefaults) {
+  auto r = parse_scene("{}", ".", "empty");
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(r->lights.empty());
+  EXPECT_FALSE(r->fog.has_value());
+  EXPECT_EQ(r->shading, Shading::phong);
+}
+
+TEST(Scene, UnknownKeysAreNamedWithTheirPath) {
+  EXPECT_NE(error_of(R"({"lightz": []})").find("lightz: unknown key"), std::string::npos);
+  const auto e = error_of(R"({"objects":[{"mesh":{"builtin":"sphere"}},
+                                         {"mesh":{"builtin":"sphere"}, "material":{"kd":[1,1,1], "colour":1}}]})");
+  EXPECT_NE(e.find("objects[1].material.colour: unknown key"), std::string::npos) << e;
+  EXPECT_EQ(e.rfind("test.json: ", 0), 0u) << "the message starts with the file name: " << e;
+}
+
+TEST(Scene, WrongTypesAreNamed) {
+  EXPECT_NE(error_of(R"({"ambient": "grey"})").find("ambient: expected an array of 3 numbers"), std::string::npos);
+  EXPECT_NE(error_of(R"({"camera": {"fov_y_deg": "wide"}})").find("camera.fov_y_deg: expected a number"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"lights": [{"type":"point", "position":[1,"a",1]}]})").find("lights[0].position[1]"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"shading": "toon"})").find("shading: expected wireframe, flat, gouraud or phong"),
+            std::string::npos);
+}
+
+TEST(Scene, NonFiniteNumbersAreRejected) {
+  // JSON has no NaN literal; a number that overflows to infinity is how a non-finite value arrives.
+  const auto e = error_of(R"({"objects":[{"mesh":{"builtin":"sphere"}, "material":{"kd":[1,1e999,1]}}]})");
+  EXPECT_NE(e.find("1e999"), std::string::npos) << e;
+  const auto nan_text = error_of(R"({"ambient": [NaN, 0, 0]})");
+  EXPECT_NE(nan_text.find("not valid JSON"), std::string::npos) << nan_text;
+}
+
+TEST(Scene, MissingMeshFileIsNamed) {
+  const auto e = error_of(R"({"objects":[{"mesh":{"file":"nope.obj"}}]})");
+  EXPECT_NE(e.find("objects[0].mesh.file"), std::string::npos) << e;
+  EXPECT_NE(e.find("nope.obj"), std::string::npos) << e;
+  EXPECT_NE(e.find("not found"), std::string::npos) << e;
+}
+
+TEST(Scene, InvalidValuesAreRejected) {
+  EXPECT_NE(error_of(R"({"camera": {"near": 0}})").find("camera.near"), std::string::npos);
+  EXPECT_NE(error_of(R"({"camera": {"position":[0,0,0], "target":[0,0,0]}})").find("camera"), std::string::npos);
+  EXPECT_NE(error_of(R"({"fog": {"start": 5, "end": 1}})").find("fog.end"), std::string::npos);
+  EXPECT_NE(error_of(R"({"lights": [{"type":"spot"}]})").find("lights[0].type"), std::string::npos);
+  EXPECT_NE(error_of(R"({"lights": [{"position":[0,1,0]}]})").find("lights[0].type: missing"), std::string::npos);
+  EXPECT_NE(error_of(R"({"objects":[{"mesh":{"builtin":"sphere"}, "haptic":{"stiffness":-1}}]})")
+                .find("objects[0].haptic.stiffness"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"objects":[{"material":{}}]})").find("objects[0].mesh: missing"), std::string::npos);
+  EXPECT_NE(error_of(R"({"objects":[{"mesh":{"builtin":"torus", "radius":1}}]})").find("objects[0].mesh.radius"),
+            std::string::npos);
+}
+
+TEST(Scene, FogStartEqualEndIsAllowed) {
+  auto r = parse_scene(R"({"fog": {"start": 2, "end": 2}})", ".", "t");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_DOUBLE_EQ(r->fog->start_m, r->fog->end_m);
+}
+
+TEST(Scene, BadJsonSaysWhere) {
+  const auto e = error_of("{\"ambient\": [0.1, 0.1,\n 0.1}");
+  EXPECT_NE(e.find("not valid JSON"), std::string::npos);
+  EXPECT_NE(e.find("line 2"), std::string::npos) << e;
+}
+
+TEST(Scene, LoadSceneReportsUnreadableFile) {
+  auto r = load_scene("/nonexistent/scene.json");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("/nonexistent/scene.json"), std::string::npos);
+}
+
+TEST(Transform, RotationOrderIsXThenYThenZ) {
+  Transform t;
+  t.rotate_deg = {90, 90, 0};
+  // X then Y: (0,1,0) -Rx90-> (0,0,1) -Ry90-> (1,0,0)
+  const Vec3 p = t.apply_point({0, 1, 0});
+  EXPECT_NEAR(p.x, 1.0, 1e-12);
+  EXPECT_NEAR(p.y, 0.0, 1e-12);
+  EXPECT_NEAR(p.z, 0.0, 1e-12);
+}
+
+TEST(Transform, TranslateAfterScaleAndNormalsUseInverseTranspose) {
+  Transform t;
+  t.translate_m = {1, 2, 3};
+  t.scale = {2, 1, 1};
+  const Vec3 p = t.apply_point({1, 1, 1});
+  EXPECT_EQ(p, (Vec3{3, 3, 4}));
+  const Vec3 n = t.apply_normal(normalized(Vec3{1, 1, 0}));
+  // Stretching x by 2 tilts a 45° normal toward y.
+  EXPECT_NEAR(n.y / n.x, 2.0, 1e-12);
+  EXPECT_NEAR(norm(n), 1.0, 1e-12);
+}
+
+TEST(Scene, DemoSceneHasTouchableLitObjects) {
+  const Scene s = demo_scene();
+  EXPECT_FALSE(s.lights.empty());
+  int touchable = 0;
+  for (const auto& o : s.objects) {
+    EXPECT_GT(o.mesh.triangle_count(), 0u);
+    touchable += o.haptic.has_value() ? 1 : 0;
+  }
+  EXPECT_GE(touchable, 2);
+}
+
+}  // namespace
+}  // namespace tactus

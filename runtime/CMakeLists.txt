@@ -1,7 +1,8 @@
 # tactus::runtime wires haptics, render, drivers and sim together: the real-time thread, the loops,
 # statistics and reports. The `tactus` executable is the CLI over it.
 tactus_add_library(NAME runtime SOURCES
-  src/rt_thread.cpp)
+  src/rt_thread.cpp
+  src/periodic_thread.cpp)
 target_link_libraries(tactus_runtime PUBLIC tactus::core
   $<TARGET_NAME_IF_EXISTS:tactus::haptics> $<TARGET_NAME_IF_EXISTS:tactus::render>
   $<TARGET_NAME_IF_EXISTS:tactus::drivers> $<TARGET_NAME_IF_EXISTS:tactus::sim>)

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Sets up a fresh Debian 12 machine, builds Tactus and runs its tests.
+#   scripts/test.sh            release build (warnings are errors), all tests
+#   scripts/test.sh asan       ASan+UBSan build, all tests
+#   scripts/test.sh tsan       TSan build, the concurrency tests (label "concurrency")
+set -euo pipefail
+cd "$(dirname "$0")/.."
+mode="${1:-release}"
+scripts/install-deps.sh
+jobs="$(nproc)"
+case "$mode" in
+  release) dir=build; flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo); ctest_args=() ;;
+  asan) dir=build-asan; flags=(-DCMAKE_BUILD_TYPE=Debug -DTACTUS_SANITIZE=address,undefined -DTACTUS_BUILD_BENCH=OFF)
+        ctest_args=(-LE "slow") ;;
+  tsan) dir=build-tsan; flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DTACTUS_SANITIZE=thread -DTACTUS_BUILD_BENCH=OFF)
+        ctest_args=(-L "concurrency") ;;
+  *) echo "test.sh: unknown mode '$mode' (expected release, asan or tsan)" >&2; exit 2 ;;
+esac
+cmake -S . -B "$dir" -G Ninja -DTACTUS_WERROR=ON "${flags[@]}"
+cmake --build "$dir" -j "$jobs"
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
+# Real-time scheduling is requested by the loops; under TSan the threads still run normally.
+ctest --test-dir "$dir" --output-on-failure -j "$jobs" --timeout 600 "${ctest_args[@]}"

@@ -1,0 +1,86 @@
+// OpenGL 3.3 core contexts: a headless one (EGL, Mesa's surfaceless platform or an EGL device, drawing
+// into an FBO) and a GLFW window with an orbit camera. Both are move-only RAII owners; the context is
+// current on the thread that created it.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "tactus/core/result.hpp"
+#include "tactus/core/scene.hpp"
+#include "tactus/render/target.hpp"
+
+namespace tactus::render {
+
+/// EGL display + context with no window, rendering into its own FBO (RGBA8 colour + 24-bit depth).
+class HeadlessContext {
+ public:
+  /// Creates the context (surfaceless Mesa platform first, then EGL devices, then the default
+  /// display), makes it current on the calling thread and binds a width × height FBO.
+  [[nodiscard]] static Result<HeadlessContext> create(int width, int height);
+
+  HeadlessContext(HeadlessContext&&) noexcept;
+  HeadlessContext& operator=(HeadlessContext&&) noexcept;
+  HeadlessContext(const HeadlessContext&) = delete;
+  HeadlessContext& operator=(const HeadlessContext&) = delete;
+  ~HeadlessContext();
+
+  /// Binds the context's FBO and sets the viewport to all of it.
+  void bind() noexcept;
+  [[nodiscard]] int width() const noexcept;
+  [[nodiscard]] int height() const noexcept;
+  /// Re-creates the FBO at a new size (e.g. the adaptive controller's resolution); binds it.
+  [[nodiscard]] Status resize(int width, int height);
+  /// glFinish: the headless "present", and the point a latency stamp is taken after.
+  void finish() noexcept;
+  /// Makes the context current on the calling thread (after a move to another thread).
+  [[nodiscard]] bool make_current() noexcept;
+  /// "GL_RENDERER (EGL platform)", e.g. "llvmpipe (LLVM 15.0.6, 256 bits) (surfaceless)".
+  [[nodiscard]] std::string description() const;
+  [[nodiscard]] RenderTarget& target() noexcept;
+
+ struct Impl;  // opaque; public only so the implementation's helpers can name it
+
+ private:
+  explicit HeadlessContext(std::unique_ptr<Impl> impl) noexcept;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// A GLFW window with a GL 3.3 core context, double buffered, with an orbit camera.
+/// Mouse: left drag orbits about the camera target, right drag pans, wheel zooms. Keys: arrows /
+/// WASD orbit, Q/E zoom, 1–4 switch shading (wireframe, flat, gouraud, phong), Esc closes.
+class Window {
+ public:
+  /// True when a display server is reachable (DISPLAY or WAYLAND_DISPLAY set and glfwInit works).
+  [[nodiscard]] static bool display_available();
+  [[nodiscard]] static Result<Window> create(int width, int height, const std::string& title, bool vsync);
+
+  Window(Window&&) noexcept;
+  Window& operator=(Window&&) noexcept;
+  Window(const Window&) = delete;
+  Window& operator=(const Window&) = delete;
+  ~Window();
+
+  [[nodiscard]] bool should_close() const noexcept;
+  void request_close() noexcept;
+  void poll_events();
+  void swap_buffers() noexcept;
+  /// Framebuffer size in pixels (follows resizes).
+  [[nodiscard]] int width() const noexcept;
+  [[nodiscard]] int height() const noexcept;
+  /// Binds the default framebuffer and sets the viewport to the whole window.
+  void bind() noexcept;
+  /// Applies the input gathered since the last call (drags, wheel, held keys) to `cam`.
+  void update_camera(Camera& cam, double dt_s);
+  /// The shading the user picked with keys 1–4 since the window opened, if any.
+  [[nodiscard]] std::optional<Shading> shading_override() const noexcept;
+
+ struct Impl;  // opaque; public only so the implementation's helpers can name it
+
+ private:
+  explicit Window(std::unique_ptr<Impl> impl) noexcept;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace tactus::render

@@ -1,0 +1,35 @@
+// GLSL built for what a scene needs: the light counts it has, fog only with fog, a specular term
+// only for materials with ks ≠ 0, one variant per shading model.
+#pragma once
+
+#include <string>
+
+namespace tactus::render {
+
+enum class ShaderPass {
+  flat,       // vertex attributes: position, face normal, face centroid; one colour per triangle
+  gouraud,    // lighting at the vertices, colours interpolated
+  phong,      // normals interpolated, lighting per pixel
+  wire_depth, // wireframe's hidden-surface pass: depth only
+  wire_lines, // wireframe's edges: lit at the vertices like gouraud
+};
+
+struct ShaderKey {
+  ShaderPass pass = ShaderPass::phong;
+  int point_lights = 0;
+  int directional_lights = 0;
+  bool specular = false;  // material ks ≠ 0
+  bool blinn = false;
+  bool fog = false;
+  bool fog_step = false;  // fog start == end: a step at `end`
+  friend bool operator==(const ShaderKey&, const ShaderKey&) = default;
+};
+
+struct ShaderSource {
+  std::string vertex;
+  std::string fragment;
+};
+
+[[nodiscard]] ShaderSource generate_shader(const ShaderKey& key);
+
+}  // namespace tactus::render

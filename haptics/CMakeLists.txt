@@ -1,0 +1,9 @@
+# tactus::haptics — collision (BVH), god-object proxy, force response, safety limiter, stability.
+# Depends on core only (plain fixed-size maths, no Eigen needed so far); never on render or drivers.
+tactus_add_library(NAME haptics SOURCES
+  src/bvh.cpp
+  src/world.cpp
+  src/limiter.cpp
+  src/stability.cpp
+  src/torus_path.cpp)
+target_link_libraries(tactus_haptics PUBLIC tactus::core)

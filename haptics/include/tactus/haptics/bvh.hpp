@@ -1,0 +1,114 @@
+// Bounding-volume hierarchy over one triangle mesh, and the queries the proxy needs:
+//  - sweep(): the earliest time a sphere moving along a segment touches the front-facing
+//    Minkowski shell of the mesh (faces offset by the radius, edges as half-cylinders, vertices
+//    as half-spheres), found nearest-first with pruning, so a long motion costs no more than a
+//    short one that hits the same surface;
+//  - closest(): the nearest triangle to a point.
+// Queries never allocate, lock or throw. Geometry is stored in a local frame (the caller
+// subtracts an origin in double precision first) with scalar T = float or double; node bounds
+// are floats rounded outward, so pruning is conservative for either T.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "tactus/core/vec.hpp"
+#include "tactus/haptics/geometry.hpp"
+
+namespace tactus::haptics {
+
+/// 32 bytes. count == 0: internal node whose children are nodes[index] and nodes[index + 1];
+/// otherwise a leaf holding triangles [index, index + count) of the packed array.
+struct BvhNode {
+  float lo[3];
+  float hi[3];
+  std::uint32_t index;
+  std::uint32_t count;
+};
+static_assert(sizeof(BvhNode) == 32);
+
+template <class T>
+struct PackedTriangle {
+  V3<T> v0, e1, e2;  // v1 = v0 + e1, v2 = v0 + e2
+  V3<T> n;           // unit face normal (counter-clockwise winding seen from the front)
+};
+
+enum class Feature : std::uint8_t { none = 0, face = 1, edge = 2, vertex = 3 };
+
+template <class T>
+struct SweepHit {
+  T toi = 1;                         // fraction of the motion at first contact, in [0, 1]
+  V3<T> normal;                      // unit contact normal, from the surface toward the sphere centre
+  std::uint32_t triangle = 0xffffffffu;  // index of the triangle in the source mesh
+  Feature feature = Feature::none;
+};
+
+template <class T>
+struct ClosestHit {
+  T distance = 0;
+  V3<T> point;          // closest point on the mesh
+  V3<T> face_normal;    // of the triangle holding it
+  std::uint32_t triangle = 0xffffffffu;
+};
+
+struct BvhStats {
+  std::size_t triangles = 0;          // kept (non-degenerate) triangles
+  std::size_t dropped_degenerate = 0; // zero-area or non-finite triangles left out
+  std::size_t nodes = 0;
+  std::size_t leaves = 0;
+  int depth = 0;
+  double build_ms = 0.0;
+  std::size_t node_bytes = 0;         // the hierarchy itself
+  std::size_t index_bytes = 0;        // packed-to-source triangle index
+  std::size_t triangle_bytes = 0;     // packed triangle geometry (replaces the mesh for queries)
+};
+
+template <class T>
+class TriangleBvh {
+ public:
+  static constexpr int kMaxDepth = 60;
+  static constexpr int kLeafSize = 4;
+
+  TriangleBvh() = default;
+
+  /// Builds over `indices` (three per triangle) into `positions` (local frame). Zero-area and
+  /// non-finite triangles are dropped and counted. `brute_force` keeps the triangles but makes
+  /// sweep() test every one (for comparison and as a reference).
+  static TriangleBvh build(const std::vector<Vec3>& positions, const std::vector<std::uint32_t>& indices);
+
+  /// Sphere of `radius` at p moving by d. Returns true and fills `hit` when it touches the shell
+  /// before `hit.toi` (pass hit.toi = 1 for the whole motion). A sphere that already touches a
+  /// triangle and moves into it hits at toi 0; one that touches and moves away ignores it.
+  bool sweep(const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>& hit) const noexcept;
+  /// Same result, testing every triangle (no hierarchy).
+  bool sweep_brute(const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>& hit) const noexcept;
+  /// Nearest triangle to p closer than max_distance.
+  bool closest(const V3<T>& p, T max_distance, ClosestHit<T>& out) const noexcept;
+
+  [[nodiscard]] const BvhStats& stats() const noexcept { return stats_; }
+  [[nodiscard]] T tolerance() const noexcept { return tol_; }
+  [[nodiscard]] bool empty() const noexcept { return tris_.empty(); }
+  [[nodiscard]] const std::vector<BvhNode>& nodes() const noexcept { return nodes_; }
+
+ private:
+  bool test_leaf(const BvhNode& node, const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>& hit) const noexcept;
+
+  std::vector<BvhNode> nodes_;
+  std::vector<PackedTriangle<T>> tris_;
+  std::vector<std::uint32_t> source_index_;
+  BvhStats stats_;
+  T tol_ = 0;     // touching tolerance, a few ulps of the largest coordinate
+  float margin_ = 0;  // added to node bounds in sweeps, covers float rounding of the ray
+};
+
+/// Sweep of one sphere against one triangle's front shell; exposed for tests. `best` is the
+/// earliest toi found so far; returns true (and lowers best) when this triangle is hit earlier.
+template <class T>
+bool sweep_triangle(const PackedTriangle<T>& tri, const V3<T>& p, const V3<T>& d, T radius, T tol, T& best,
+                    V3<T>& normal, Feature& feature) noexcept;
+
+extern template class TriangleBvh<float>;
+extern template class TriangleBvh<double>;
+
+}  // namespace tactus::haptics

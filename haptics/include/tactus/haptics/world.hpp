@@ -1,0 +1,97 @@
+// The haptic world: every touchable object of a scene as a BVH in world coordinates, a sphere
+// proxy (god object) constrained against their faces, edges and vertices, and the force response.
+// build() is setup code (allocates, returns Result); tick() and reset() are real-time.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tactus/core/device.hpp"
+#include "tactus/core/result.hpp"
+#include "tactus/core/scene.hpp"
+#include "tactus/core/vec.hpp"
+#include "tactus/haptics/bvh.hpp"
+#include "tactus/haptics/stability.hpp"
+
+namespace tactus::haptics {
+
+struct WorldOptions {
+  bool use_float = false;       // geometry queries in single precision (proxy state stays double)
+  bool use_bvh = true;          // false: test every triangle (reference and benchmarks)
+  bool rebase_origin = true;    // store each object's geometry relative to its own centre
+  bool friction = true;         // Coulomb friction from the materials
+  bool force_shading = true;    // honour each material's force_shading flag
+  int max_iterations = 8;       // sweep/solve rounds per tick (each adds at most one constraint)
+  std::optional<double> proxy_radius_m;  // overrides scene.haptics.proxy_radius_m
+
+  // Time-domain passivity observer / controller (Hannaford & Ryu). The observer pairs each
+  // observed device displacement with the force commanded `passivity_delay_ticks` + 1 ticks
+  // earlier (the transport delay of the device's position, in ticks).
+  bool passivity_controller = false;
+  int passivity_delay_ticks = 0;
+  double passivity_max_damping_n_s_per_m = 100.0;
+
+  // Sampled-wall stability check of every material against `device` at `rate_hz`.
+  StabilityPolicy stability = StabilityPolicy::off;
+  DeviceInfo device;
+  double rate_hz = 1000.0;
+};
+
+struct TickOutput {
+  Vec3 proxy_m;
+  Vec3 force_n;
+  std::uint32_t contacts = 0;   // constraints active at the final proxy position (0..3)
+  std::int32_t object = -1;     // index (into object names) of the main contact, -1 when free
+  std::uint32_t iterations = 0; // sweep rounds used this tick
+  bool stuck = false;           // friction held the proxy (static cone)
+  double passivity_damping_n_s_per_m = 0.0;  // damping the passivity controller added this tick
+};
+
+struct ObjectInfo {
+  std::string name;
+  HapticMaterial material;      // after the stability policy
+  BvhStats bvh;
+};
+
+class HapticWorld {
+ public:
+  HapticWorld();
+  ~HapticWorld();
+  HapticWorld(HapticWorld&&) noexcept;
+  HapticWorld& operator=(HapticWorld&&) noexcept;
+  HapticWorld(const HapticWorld&) = delete;
+  HapticWorld& operator=(const HapticWorld&) = delete;
+
+  /// Only objects with a `haptic` block; meshes transformed to world coordinates (double).
+  [[nodiscard]] static Result<HapticWorld> build(const Scene& scene, const WorldOptions& opts = {});
+
+  /// Real-time: no allocation, lock, exception, logging or unbounded loop. World-frame device
+  /// position and velocity; dt_s is the tick period.
+  TickOutput tick(const Vec3& device_pos_m, const Vec3& device_vel_m_per_s, double dt_s) noexcept;
+
+  /// Puts the proxy at the device, or pushed out to the nearest free spot when the device is
+  /// within the proxy radius of a surface's front side. Clears friction and passivity state.
+  void reset(const Vec3& device_pos_m) noexcept;
+
+  [[nodiscard]] double proxy_radius_m() const noexcept;
+  [[nodiscard]] std::size_t object_count() const noexcept;
+  [[nodiscard]] const std::vector<ObjectInfo>& objects() const noexcept;
+  /// Setup-time findings (stability warnings, dropped triangles), one line each.
+  [[nodiscard]] const std::vector<std::string>& warnings() const noexcept;
+  [[nodiscard]] Vec3 proxy_m() const noexcept;
+  /// Energy the observer has seen the world absorb, J (negative: it generated energy).
+  [[nodiscard]] double passivity_energy_j() const noexcept;
+  /// Ticks that got a non-finite device position/velocity or period (force zero, proxy held).
+  [[nodiscard]] std::uint64_t bad_input_count() const noexcept;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace tactus::haptics

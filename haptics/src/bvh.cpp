@@ -1,0 +1,501 @@
+#include "tactus/haptics/bvh.hpp"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+namespace tactus::haptics {
+namespace {
+
+struct BuildPrim {
+  Vec3 lo, hi, centroid;
+  std::uint32_t packed;  // index into the unsorted packed array
+};
+
+struct Box {
+  Vec3 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+          std::numeric_limits<double>::infinity()};
+  Vec3 hi{-std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+          -std::numeric_limits<double>::infinity()};
+  void grow(const Vec3& p) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+  void grow(const Box& b) {
+    grow(b.lo);
+    grow(b.hi);
+  }
+  [[nodiscard]] double area() const {
+    const Vec3 e = hi - lo;
+    if (e.x < 0) return 0.0;
+    return 2.0 * (e.x * e.y + e.y * e.z + e.z * e.x);
+  }
+};
+
+double axis(const Vec3& v, int a) { return a == 0 ? v.x : (a == 1 ? v.y : v.z); }
+
+float round_down(double v) {
+  float f = static_cast<float>(v);
+  if (static_cast<double>(f) > v) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+  return f;
+}
+float round_up(double v) {
+  float f = static_cast<float>(v);
+  if (static_cast<double>(f) < v) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
+}
+
+class Builder {
+ public:
+  Builder(std::vector<BuildPrim>& prims, std::vector<BvhNode>& nodes) : prims_(prims), nodes_(nodes) {}
+
+  int depth = 0;
+  std::size_t leaves = 0;
+
+  void build(std::uint32_t node, std::size_t begin, std::size_t end, int level) {
+    depth = std::max(depth, level);
+    Box bounds, cbounds;
+    for (std::size_t i = begin; i < end; ++i) {
+      bounds.grow(Box{prims_[i].lo, prims_[i].hi});
+      cbounds.grow(prims_[i].centroid);
+    }
+    BvhNode& n = nodes_[node];
+    n.lo[0] = round_down(bounds.lo.x); n.lo[1] = round_down(bounds.lo.y); n.lo[2] = round_down(bounds.lo.z);
+    n.hi[0] = round_up(bounds.hi.x); n.hi[1] = round_up(bounds.hi.y); n.hi[2] = round_up(bounds.hi.z);
+    const std::size_t count = end - begin;
+    if (count <= static_cast<std::size_t>(TriangleBvh<double>::kLeafSize)) {
+      make_leaf(node, begin, count);
+      return;
+    }
+    std::size_t mid = begin;
+    const Vec3 ext = cbounds.hi - cbounds.lo;
+    int ax = 0;
+    if (ext.y > ext.x && ext.y >= ext.z) ax = 1;
+    else if (ext.z > ext.x && ext.z > ext.y) ax = 2;
+    const double lo = axis(cbounds.lo, ax), span = axis(ext, ax);
+    if (span <= 0.0) {
+      mid = begin + count / 2;  // all centroids coincide: split by count
+    } else if (level >= 40) {
+      // Deep: median split guarantees logarithmic depth (bounds the query stack).
+      mid = begin + count / 2;
+      std::nth_element(prims_.begin() + static_cast<std::ptrdiff_t>(begin),
+                       prims_.begin() + static_cast<std::ptrdiff_t>(mid),
+                       prims_.begin() + static_cast<std::ptrdiff_t>(end),
+                       [ax](const BuildPrim& a, const BuildPrim& b) { return axis(a.centroid, ax) < axis(b.centroid, ax); });
+    } else {
+      constexpr int kBins = 16;
+      std::array<Box, kBins> bin_box{};
+      std::array<std::size_t, kBins> bin_count{};
+      const double scale = kBins / span;
+      auto bin_of = [&](const BuildPrim& p) {
+        const int b = static_cast<int>((axis(p.centroid, ax) - lo) * scale);
+        return std::clamp(b, 0, kBins - 1);
+      };
+      for (std::size_t i = begin; i < end; ++i) {
+        const int b = bin_of(prims_[i]);
+        bin_box[static_cast<std::size_t>(b)].grow(Box{prims_[i].lo, prims_[i].hi});
+        ++bin_count[static_cast<std::size_t>(b)];
+      }
+      std::array<double, kBins> right_area{};
+      std::array<std::size_t, kBins> right_count{};
+      Box acc;
+      std::size_t acc_n = 0;
+      for (int b = kBins - 1; b > 0; --b) {
+        acc.grow(bin_box[static_cast<std::size_t>(b)]);
+        acc_n += bin_count[static_cast<std::size_t>(b)];
+        right_area[static_cast<std::size_t>(b)] = acc.area();
+        right_count[static_cast<std::size_t>(b)] = acc_n;
+      }
+      Box left;
+      std::size_t left_n = 0;
+      double best_cost = std::numeric_limits<double>::infinity();
+      int best_split = -1;
+      for (int b = 1; b < kBins; ++b) {
+        left.grow(bin_box[static_cast<std::size_t>(b - 1)]);
+        left_n += bin_count[static_cast<std::size_t>(b - 1)];
+        const std::size_t rn = right_count[static_cast<std::size_t>(b)];
+        if (left_n == 0 || rn == 0) continue;
+        const double cost = left.area() * static_cast<double>(left_n) +
+                            right_area[static_cast<std::size_t>(b)] * static_cast<double>(rn);
+        if (cost < best_cost) {
+          best_cost = cost;
+          best_split = b;
+        }
+      }
+      if (best_split < 0) {
+        mid = begin + count / 2;
+        std::nth_element(prims_.begin() + static_cast<std::ptrdiff_t>(begin),
+                         prims_.begin() + static_cast<std::ptrdiff_t>(mid),
+                         prims_.begin() + static_cast<std::ptrdiff_t>(end),
+                         [ax](const BuildPrim& a, const BuildPrim& b) { return axis(a.centroid, ax) < axis(b.centroid, ax); });
+      } else {
+        auto it = std::partition(prims_.begin() + static_cast<std::ptrdiff_t>(begin),
+                                 prims_.begin() + static_cast<std::ptrdiff_t>(end),
+                                 [&](const BuildPrim& p) { return bin_of(p) < best_split; });
+        mid = static_cast<std::size_t>(it - prims_.begin());
+      }
+    }
+    if (mid == begin || mid == end) mid = begin + count / 2;
+    const auto first_child = static_cast<std::uint32_t>(nodes_.size());
+    nodes_.emplace_back();
+    nodes_.emplace_back();
+    nodes_[node].index = first_child;
+    nodes_[node].count = 0;
+    build(first_child, begin, mid, level + 1);
+    build(first_child + 1, mid, end, level + 1);
+  }
+
+ private:
+  void make_leaf(std::uint32_t node, std::size_t begin, std::size_t count) {
+    nodes_[node].index = static_cast<std::uint32_t>(begin);
+    nodes_[node].count = static_cast<std::uint32_t>(count);
+    ++leaves;
+  }
+  std::vector<BuildPrim>& prims_;
+  std::vector<BvhNode>& nodes_;
+};
+
+/// Entry parameter of the segment p + s·d, s in [0, smax], into the box grown by `grow`;
+/// returns a value > smax when it misses.
+template <class T>
+inline T box_entry(const BvhNode& n, const V3<T>& p, const V3<T>& inv, const std::array<bool, 3>& flat, T grow,
+                   T smax) noexcept {
+  T tmin = 0, tmax = smax;
+  for (int a = 0; a < 3; ++a) {
+    const T lo = static_cast<T>(n.lo[a]) - grow, hi = static_cast<T>(n.hi[a]) + grow;
+    const T pa = p[a];
+    if (flat[static_cast<std::size_t>(a)]) {
+      if (pa < lo || pa > hi) return smax + 1;
+      continue;
+    }
+    T t0 = (lo - pa) * inv[a], t1 = (hi - pa) * inv[a];
+    if (t0 > t1) std::swap(t0, t1);
+    tmin = std::max(tmin, t0);
+    tmax = std::min(tmax, t1);
+    if (tmin > tmax) return smax + 1;
+  }
+  return tmin;
+}
+
+template <class T>
+inline T box_distance2(const BvhNode& n, const V3<T>& p) noexcept {
+  T d2 = 0;
+  for (int a = 0; a < 3; ++a) {
+    const T lo = static_cast<T>(n.lo[a]), hi = static_cast<T>(n.hi[a]);
+    const T pa = p[a];
+    const T e = pa < lo ? lo - pa : (pa > hi ? pa - hi : T(0));
+    d2 += e * e;
+  }
+  return d2;
+}
+
+/// Smallest root s in [0, best) of |m + s·d|² = r² entered from outside (a·s² + 2b·s + c = 0).
+template <class T>
+inline bool entering_root(T a, T b, T c, T best, T& s) noexcept {
+  if (c <= 0 || a <= 0) return false;  // starts inside (handled by the touching test) or no motion
+  if (b >= 0) return false;           // moving away
+  const T disc = b * b - a * c;
+  if (disc < 0) return false;
+  const T root = (-b - std::sqrt(disc)) / a;
+  if (root < 0 || root >= best) return false;
+  s = root;
+  return true;
+}
+
+}  // namespace
+
+template <class T>
+bool sweep_triangle(const PackedTriangle<T>& tri, const V3<T>& p, const V3<T>& d, T radius, T tol, T& best,
+                    V3<T>& normal, Feature& feature) noexcept {
+  const V3<T>& n = tri.n;
+  const T h0 = dot(n, p - tri.v0);
+  const T dn = dot(n, d);
+  const T h1 = h0 + dn;
+  const T top = radius + tol;
+  // The front shell lies in the slab 0 <= h <= radius.
+  if (h0 > top && h1 > top) return false;
+  if (h0 < -tol && h1 < -tol) return false;
+  const T dlen2 = dot(d, d);
+  if (h0 >= -tol && h0 <= top) {
+    T wa, wb, wc;
+    const V3<T> v1 = tri.v0 + tri.e1, v2 = tri.v0 + tri.e2;
+    const V3<T> q = closest_point_on_triangle(p, tri.v0, v1, v2, wa, wb, wc);
+    const V3<T> off = p - q;
+    const T dist2 = dot(off, off);
+    if (dist2 <= top * top) {
+      // Touching: the shell is convex, so moving along or away from its normal never enters it.
+      if (h0 < 0 && dist2 > tol * tol) return false;  // behind the face: not part of the front shell
+      const T dist = std::sqrt(dist2);
+      const V3<T> nc = dist > tol ? off * (T(1) / dist) : n;
+      if (dot(nc, n) < -tol) return false;
+      if (dot(d, nc) < -T(1e-6) * std::sqrt(dlen2) && best > 0) {
+        best = 0;
+        normal = nc;
+        feature = (wa > 0 && wb > 0 && wc > 0) ? Feature::face
+                  : ((wa == 1 || wb == 1 || wc == 1) ? Feature::vertex : Feature::edge);
+        return true;
+      }
+      return false;
+    }
+  }
+  // Starts outside the shell. Face: the plane h = radius crossed downward inside the triangle.
+  if (dn < 0 && h0 >= radius) {
+    const T s = (radius - h0) / dn;
+    if (s < best) {
+      const V3<T> c = p + d * s - n * radius - tri.v0;
+      const T d00 = dot(tri.e1, tri.e1), d01 = dot(tri.e1, tri.e2), d11 = dot(tri.e2, tri.e2);
+      const T d20 = dot(c, tri.e1), d21 = dot(c, tri.e2);
+      const T denom = d00 * d11 - d01 * d01;
+      const T v = (d11 * d20 - d01 * d21) / denom;
+      const T w = (d00 * d21 - d01 * d20) / denom;
+      const T eps = radius > 0 ? T(0) : T(1e-6);  // a point proxy must not slip through a shared edge
+      if (v >= -eps && w >= -eps && v + w <= 1 + eps) {
+        best = std::max(s, T(0));
+        normal = n;
+        feature = Feature::face;
+        return true;
+      }
+    }
+  }
+  if (radius <= 0) return false;
+  bool found = false;
+  const T r2 = radius * radius;
+  const V3<T> verts[3] = {tri.v0, tri.v0 + tri.e1, tri.v0 + tri.e2};
+  // Edges: cylinders of the radius around each edge, entered where h >= 0 and within the edge.
+  for (int k = 0; k < 3; ++k) {
+    const V3<T>& a = verts[k];
+    const V3<T> e = verts[(k + 1) % 3] - a;
+    const T ee = dot(e, e);
+    if (ee <= 0) continue;
+    const V3<T> m = p - a;
+    const T me = dot(m, e), de = dot(d, e);
+    const V3<T> mm = m - e * (me / ee), dd = d - e * (de / ee);
+    T s;
+    if (!entering_root(dot(dd, dd), dot(mm, dd), dot(mm, mm) - r2, best, s)) continue;
+    const T u = (me + s * de) / ee;
+    if (u < 0 || u > 1) continue;
+    const V3<T> x = p + d * s;
+    const V3<T> nc = (x - (a + e * u)) * (T(1) / radius);
+    if (dot(nc, n) < -tol) continue;
+    best = s;
+    normal = nc;
+    feature = Feature::edge;
+    found = true;
+  }
+  // Vertices: spheres of the radius, entered where h >= 0.
+  for (int k = 0; k < 3; ++k) {
+    const V3<T> m = p - verts[k];
+    T s;
+    if (!entering_root(dlen2, dot(m, d), dot(m, m) - r2, best, s)) continue;
+    const V3<T> nc = (m + d * s) * (T(1) / radius);
+    if (dot(nc, n) < -tol) continue;
+    best = s;
+    normal = nc;
+    feature = Feature::vertex;
+    found = true;
+  }
+  return found;
+}
+
+template <class T>
+TriangleBvh<T> TriangleBvh<T>::build(const std::vector<Vec3>& positions, const std::vector<std::uint32_t>& indices) {
+  const auto t0 = std::chrono::steady_clock::now();
+  TriangleBvh<T> bvh;
+  std::vector<BuildPrim> prims;
+  std::vector<PackedTriangle<T>> unsorted;
+  std::vector<std::uint32_t> unsorted_src;
+  const std::size_t tri_count = indices.size() / 3;
+  prims.reserve(tri_count);
+  unsorted.reserve(tri_count);
+  unsorted_src.reserve(tri_count);
+  double max_coord = 0.0;
+  for (std::size_t t = 0; t < tri_count; ++t) {
+    const auto i0 = indices[3 * t], i1 = indices[3 * t + 1], i2 = indices[3 * t + 2];
+    if (i0 >= positions.size() || i1 >= positions.size() || i2 >= positions.size()) {
+      ++bvh.stats_.dropped_degenerate;
+      continue;
+    }
+    const Vec3 a = positions[i0], b = positions[i1], c = positions[i2];
+    const Vec3 nrm = cross(b - a, c - a);
+    const double len = norm(nrm);
+    const double scale = std::max({norm(b - a), norm(c - a), norm(c - b)});
+    // Zero-area (or needle-thin) triangles add no surface; their edges belong to neighbours.
+    if (!is_finite(a) || !is_finite(b) || !is_finite(c) || !(len > 1e-12 * scale * scale) || !(len > 0)) {
+      ++bvh.stats_.dropped_degenerate;
+      continue;
+    }
+    PackedTriangle<T> pt;
+    pt.v0 = to_v3<T>(a);
+    pt.e1 = to_v3<T>(b - a);
+    pt.e2 = to_v3<T>(c - a);
+    pt.n = to_v3<T>(nrm / len);
+    BuildPrim bp;
+    bp.lo = {std::min({a.x, b.x, c.x}), std::min({a.y, b.y, c.y}), std::min({a.z, b.z, c.z})};
+    bp.hi = {std::max({a.x, b.x, c.x}), std::max({a.y, b.y, c.y}), std::max({a.z, b.z, c.z})};
+    bp.centroid = (a + b + c) / 3.0;
+    bp.packed = static_cast<std::uint32_t>(unsorted.size());
+    for (const Vec3& v : {a, b, c}) max_coord = std::max({max_coord, std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+    prims.push_back(bp);
+    unsorted.push_back(pt);
+    unsorted_src.push_back(static_cast<std::uint32_t>(t));
+  }
+  const double eps = static_cast<double>(std::numeric_limits<T>::epsilon());
+  bvh.tol_ = static_cast<T>(std::max(16.0 * eps * max_coord, 1e-12));
+  bvh.margin_ = static_cast<float>(64.0 * static_cast<double>(std::numeric_limits<float>::epsilon()) * max_coord + 1e-9);
+  if (!prims.empty()) {
+    bvh.nodes_.reserve(2 * prims.size() / 2 + 2);
+    bvh.nodes_.emplace_back();
+    Builder builder(prims, bvh.nodes_);
+    builder.build(0, 0, prims.size(), 0);
+    bvh.stats_.depth = builder.depth;
+    bvh.stats_.leaves = builder.leaves;
+    bvh.tris_.reserve(prims.size());
+    bvh.source_index_.reserve(prims.size());
+    for (const auto& bp : prims) {
+      bvh.tris_.push_back(unsorted[bp.packed]);
+      bvh.source_index_.push_back(unsorted_src[bp.packed]);
+    }
+    bvh.nodes_.shrink_to_fit();
+  }
+  bvh.stats_.triangles = bvh.tris_.size();
+  bvh.stats_.nodes = bvh.nodes_.size();
+  bvh.stats_.node_bytes = bvh.nodes_.size() * sizeof(BvhNode);
+  bvh.stats_.index_bytes = bvh.source_index_.size() * sizeof(std::uint32_t);
+  bvh.stats_.triangle_bytes = bvh.tris_.size() * sizeof(PackedTriangle<T>);
+  bvh.stats_.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return bvh;
+}
+
+template <class T>
+bool TriangleBvh<T>::test_leaf(const BvhNode& node, const V3<T>& p, const V3<T>& d, T radius,
+                               SweepHit<T>& hit) const noexcept {
+  bool found = false;
+  for (std::uint32_t i = node.index; i < node.index + node.count; ++i) {
+    Feature f = Feature::none;
+    if (sweep_triangle(tris_[i], p, d, radius, tol_, hit.toi, hit.normal, f)) {
+      hit.feature = f;
+      hit.triangle = source_index_[i];
+      found = true;
+    }
+  }
+  return found;
+}
+
+template <class T>
+bool TriangleBvh<T>::sweep(const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>& hit) const noexcept {
+  if (nodes_.empty()) return false;
+  V3<T> inv;
+  std::array<bool, 3> flat{};
+  T* invp[3] = {&inv.x, &inv.y, &inv.z};
+  for (int a = 0; a < 3; ++a) {
+    const T da = d[a];
+    flat[static_cast<std::size_t>(a)] = std::abs(da) < T(1e-30);
+    *invp[a] = flat[static_cast<std::size_t>(a)] ? T(0) : T(1) / da;
+  }
+  const T grow = radius + static_cast<T>(margin_) + tol_;
+  struct Entry {
+    std::uint32_t node;
+    T entry;
+  };
+  std::array<Entry, kMaxDepth + 4> stack;
+  int top = 0;
+  bool found = false;
+  const T root_entry = box_entry(nodes_[0], p, inv, flat, grow, hit.toi);
+  if (root_entry > hit.toi) return false;
+  stack[0] = {0, root_entry};
+  top = 1;
+  while (top > 0) {
+    const Entry e = stack[static_cast<std::size_t>(--top)];
+    if (e.entry > hit.toi || (e.entry == hit.toi && found)) continue;
+    const BvhNode& n = nodes_[e.node];
+    if (n.count > 0) {
+      found |= test_leaf(n, p, d, radius, hit);
+      continue;
+    }
+    const std::uint32_t c0 = n.index, c1 = n.index + 1;
+    const T t0 = box_entry(nodes_[c0], p, inv, flat, grow, hit.toi);
+    const T t1 = box_entry(nodes_[c1], p, inv, flat, grow, hit.toi);
+    const bool h0 = t0 <= hit.toi, h1 = t1 <= hit.toi;
+    // Push the farther child first so the nearer one is visited first (nearest-first order).
+    if (h0 && h1) {
+      if (t0 <= t1) {
+        stack[static_cast<std::size_t>(top++)] = {c1, t1};
+        stack[static_cast<std::size_t>(top++)] = {c0, t0};
+      } else {
+        stack[static_cast<std::size_t>(top++)] = {c0, t0};
+        stack[static_cast<std::size_t>(top++)] = {c1, t1};
+      }
+    } else if (h0) {
+      stack[static_cast<std::size_t>(top++)] = {c0, t0};
+    } else if (h1) {
+      stack[static_cast<std::size_t>(top++)] = {c1, t1};
+    }
+  }
+  return found;
+}
+
+template <class T>
+bool TriangleBvh<T>::sweep_brute(const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>& hit) const noexcept {
+  bool found = false;
+  for (std::size_t i = 0; i < tris_.size(); ++i) {
+    Feature f = Feature::none;
+    if (sweep_triangle(tris_[i], p, d, radius, tol_, hit.toi, hit.normal, f)) {
+      hit.feature = f;
+      hit.triangle = source_index_[i];
+      found = true;
+    }
+  }
+  return found;
+}
+
+template <class T>
+bool TriangleBvh<T>::closest(const V3<T>& p, T max_distance, ClosestHit<T>& out) const noexcept {
+  if (nodes_.empty()) return false;
+  T best2 = max_distance * max_distance;
+  bool found = false;
+  std::array<std::uint32_t, kMaxDepth + 4> stack;
+  int top = 0;
+  stack[static_cast<std::size_t>(top++)] = 0;
+  while (top > 0) {
+    const BvhNode& n = nodes_[stack[static_cast<std::size_t>(--top)]];
+    if (box_distance2(n, p) > best2) continue;
+    if (n.count > 0) {
+      for (std::uint32_t i = n.index; i < n.index + n.count; ++i) {
+        const auto& t = tris_[i];
+        T wa, wb, wc;
+        const V3<T> q = closest_point_on_triangle(p, t.v0, t.v0 + t.e1, t.v0 + t.e2, wa, wb, wc);
+        const V3<T> off = p - q;
+        const T d2 = dot(off, off);
+        if (d2 < best2) {
+          best2 = d2;
+          out.point = q;
+          out.face_normal = t.n;
+          out.triangle = source_index_[i];
+          found = true;
+        }
+      }
+      continue;
+    }
+    const T d0 = box_distance2(nodes_[n.index], p), d1 = box_distance2(nodes_[n.index + 1], p);
+    if (d0 <= d1) {
+      stack[static_cast<std::size_t>(top++)] = n.index + 1;
+      stack[static_cast<std::size_t>(top++)] = n.index;
+    } else {
+      stack[static_cast<std::size_t>(top++)] = n.index;
+      stack[static_cast<std::size_t>(top++)] = n.index + 1;
+    }
+  }
+  if (found) out.distance = std::sqrt(best2);
+  return found;
+}
+
+template bool sweep_triangle<float>(const PackedTriangle<float>&, const V3<float>&, const V3<float>&, float, float,
+                                    float&, V3<float>&, Feature&) noexcept;
+template bool sweep_triangle<double>(const PackedTriangle<double>&, const V3<double>&, const V3<double>&, double,
+                                     double, double&, V3<double>&, Feature&) noexcept;
+template class TriangleBvh<float>;
+template class TriangleBvh<double>;
+
+}  // namespace tactus::haptics

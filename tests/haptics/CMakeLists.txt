@@ -1,0 +1,7 @@
+tactus_add_test(NAME haptics_tests SOURCES
+  bvh_test.cpp
+  world_test.cpp
+  LIBS tactus::haptics)
+
+# Replaces global operator new to count allocations: its own executable.
+tactus_add_test(NAME haptics_alloc_tests SOURCES alloc_test.cpp LIBS tactus::haptics)

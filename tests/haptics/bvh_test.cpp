@@ -1,0 +1,141 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "tactus/core/mesh.hpp"
+#include "tactus/haptics/bvh.hpp"
+
+namespace tactus::haptics {
+namespace {
+
+PackedTriangle<double> tri(const Vec3& a, const Vec3& b, const Vec3& c) {
+  PackedTriangle<double> t;
+  t.v0 = to_v3<double>(a);
+  t.e1 = to_v3<double>(b - a);
+  t.e2 = to_v3<double>(c - a);
+  t.n = to_v3<double>(normalized(cross(b - a, c - a)));
+  return t;
+}
+
+// Unit right triangle in the x-y plane at z = 0, normal +z.
+const PackedTriangle<double> kTri = tri({0, 0, 0}, {1, 0, 0}, {0, 1, 0});
+
+double sweep(const V3<double>& p, const V3<double>& d, double r, V3<double>* n = nullptr, Feature* f = nullptr) {
+  double best = 1.0;
+  V3<double> nn;
+  Feature ff = Feature::none;
+  if (!sweep_triangle(kTri, p, d, r, 1e-12, best, nn, ff)) return -1.0;
+  if (n) *n = nn;
+  if (f) *f = ff;
+  return best;
+}
+
+TEST(SweepTriangle, FaceHitAtRadiusAboveThePlane) {
+  V3<double> n;
+  Feature f;
+  const double toi = sweep({0.2, 0.2, 1.0}, {0, 0, -2.0}, 0.1, &n, &f);
+  EXPECT_NEAR(toi, 0.45, 1e-12);  // centre stops at z = 0.1
+  EXPECT_EQ(f, Feature::face);
+  EXPECT_NEAR(n.z, 1.0, 1e-12);
+}
+
+TEST(SweepTriangle, EdgeIsARoundedCylinder) {
+  // Moving along -y toward the edge y = 0 at height 0.05: touches where the distance is 0.1.
+  V3<double> n;
+  Feature f;
+  const double toi = sweep({0.5, -1.0, 0.05}, {0, 1.0, 0}, 0.1, &n, &f);
+  const double expected_y = -std::sqrt(0.1 * 0.1 - 0.05 * 0.05);
+  EXPECT_NEAR(toi, 1.0 + expected_y, 1e-12);
+  EXPECT_EQ(f, Feature::edge);
+  EXPECT_NEAR(n.z, 0.5, 1e-9);  // normal from the edge to the centre
+  EXPECT_NEAR(n.y, expected_y / 0.1, 1e-9);
+}
+
+TEST(SweepTriangle, VertexIsARoundedSphere) {
+  Feature f;
+  const double toi = sweep({-1.0, -1.0, 0.0}, {1.0, 1.0, 0.0}, 0.1, nullptr, &f);
+  EXPECT_NEAR(toi, 1.0 - 0.1 / std::sqrt(2.0), 1e-12);
+  EXPECT_EQ(f, Feature::vertex);
+}
+
+TEST(SweepTriangle, BackSideIsNotASurface) {
+  // From below, through the triangle and out of the front: no contact (one-sided faces).
+  EXPECT_LT(sweep({0.2, 0.2, -1.0}, {0, 0, 2.0}, 0.1), 0.0);
+  EXPECT_LT(sweep({0.2, 0.2, -1.0}, {0, 0, 2.0}, 0.0), 0.0);
+}
+
+TEST(SweepTriangle, TouchingAndMovingInHitsAtZeroMovingAwayIgnores) {
+  EXPECT_EQ(sweep({0.2, 0.2, 0.1}, {0, 0, -0.5}, 0.1), 0.0);
+  EXPECT_LT(sweep({0.2, 0.2, 0.1}, {0, 0, 0.5}, 0.1), 0.0);
+  EXPECT_LT(sweep({0.2, 0.2, 0.1}, {0.1, 0, 0}, 0.1), 0.0);  // sliding along the face
+}
+
+TEST(SweepTriangle, PointProxyCannotSlipThroughASharedEdge) {
+  // Two triangles sharing the diagonal; a point ray exactly through it hits one of them.
+  const auto a = tri({0, 0, 0}, {1, 0, 0}, {1, 1, 0});
+  const auto b = tri({0, 0, 0}, {1, 1, 0}, {0, 1, 0});
+  double best = 1.0;
+  V3<double> n;
+  Feature f;
+  const V3<double> p{0.5, 0.5, 1.0}, d{0, 0, -2.0};
+  const bool hit = sweep_triangle(a, p, d, 0.0, 1e-12, best, n, f) | sweep_triangle(b, p, d, 0.0, 1e-12, best, n, f);
+  EXPECT_TRUE(hit);
+  EXPECT_NEAR(best, 0.5, 1e-12);
+}
+
+template <class T>
+void bvh_matches_brute_force() {
+  const Mesh m = make_torus(0.5, 0.15, 60, 20);
+  const auto bvh = TriangleBvh<T>::build(m.positions, m.indices);
+  EXPECT_EQ(bvh.stats().triangles, m.triangle_count());
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> pos(-0.8, 0.8), dir(-0.3, 0.3), rad(0.0, 0.05);
+  int hits = 0;
+  for (int i = 0; i < 3000; ++i) {
+    const V3<T> p = to_v3<T>({pos(rng), pos(rng), pos(rng) * 0.4});
+    const V3<T> d = to_v3<T>({dir(rng), dir(rng), dir(rng)});
+    const T r = static_cast<T>(i % 4 == 0 ? 0.0 : rad(rng));
+    SweepHit<T> a, b;
+    const bool ha = bvh.sweep(p, d, r, a), hb = bvh.sweep_brute(p, d, r, b);
+    ASSERT_EQ(ha, hb) << "query " << i;
+    if (ha) {
+      ++hits;
+      EXPECT_EQ(a.toi, b.toi) << "query " << i;
+    }
+    ClosestHit<T> ca;
+    if (bvh.closest(p, T(10), ca)) {
+      T best = T(1e30);
+      const Mesh& mm = m;
+      for (std::size_t t = 0; t < mm.triangle_count(); ++t) {
+        T wa, wb, wc;
+        const V3<T> q = closest_point_on_triangle(p, to_v3<T>(mm.positions[mm.indices[3 * t]]),
+                                                  to_v3<T>(mm.positions[mm.indices[3 * t + 1]]),
+                                                  to_v3<T>(mm.positions[mm.indices[3 * t + 2]]), wa, wb, wc);
+        best = std::min(best, length(p - q));
+      }
+      EXPECT_NEAR(static_cast<double>(ca.distance), static_cast<double>(best), 1e-5);
+    }
+  }
+  EXPECT_GT(hits, 300);  // the sample must exercise real contacts
+}
+
+TEST(TriangleBvh, SweepAndClosestMatchBruteForceDouble) { bvh_matches_brute_force<double>(); }
+TEST(TriangleBvh, SweepAndClosestMatchBruteForceFloat) { bvh_matches_brute_force<float>(); }
+
+TEST(TriangleBvh, DropsDegenerateTrianglesAndStaysCompact) {
+  Mesh m = make_torus(0.5, 0.15, 607, 111);
+  const std::size_t n = m.triangle_count();
+  ASSERT_EQ(n, 134'754u);
+  // A zero-area triangle and one with a repeated vertex.
+  m.indices.insert(m.indices.end(), {0, 1, 1, 5, 5, 5});
+  const auto bvh = TriangleBvh<float>::build(m.positions, m.indices);
+  EXPECT_EQ(bvh.stats().triangles, n);
+  EXPECT_EQ(bvh.stats().dropped_degenerate, 2u);
+  EXPECT_LE(bvh.stats().depth, TriangleBvh<float>::kMaxDepth);
+  const double per_tri = static_cast<double>(bvh.stats().node_bytes + bvh.stats().index_bytes) / static_cast<double>(n);
+  EXPECT_LE(per_tri, 64.0);
+}
+
+}  // namespace
+}  // namespace tactus::haptics

@@ -1,7 +1,12 @@
 # tactus::drivers — transports (libusb, termios, libevdev, hidapi), pure codecs, drivers, the
 # supported-device table and the prober. Device-library types stay in src/.
 tactus_add_library(NAME drivers SOURCES
-  src/transport.cpp)
+  src/transport.cpp
+  src/device_table.cpp
+  src/falcon_protocol.cpp
+  src/falcon_kinematics.cpp
+  src/falcon.cpp
+  src/usb_libusb.cpp)
 target_include_directories(tactus_drivers PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tactus_drivers
   PUBLIC tactus::core

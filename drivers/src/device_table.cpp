@@ -1,0 +1,61 @@
+#include "tactus/drivers/device_table.hpp"
+
+#include <array>
+#include <cstdio>
+
+namespace tactus::drivers {
+namespace {
+
+constexpr std::array kDevices{
+    SupportedDevice{{0x0403, 0xCB48}, 0, NodeKind::usb, "falcon", "Novint Falcon", false},
+    SupportedDevice{{0x1A86, 0x7523}, -1, NodeKind::serial, "opengloves", "OpenGloves/LucidGloves (CH340)", true},
+    SupportedDevice{{0x1A86, 0x7524}, -1, NodeKind::serial, "opengloves", "OpenGloves/LucidGloves (CH340)", true},
+    SupportedDevice{{0x5D70, 0x0000}, -1, NodeKind::hidraw, "5dt", "5DT Data Glove Ultra 14, right", false},
+    SupportedDevice{{0x5D70, 0x0001}, -1, NodeKind::hidraw, "5dt", "5DT Data Glove Ultra 14, left", false},
+    SupportedDevice{{0x5D70, 0x0010}, -1, NodeKind::hidraw, "5dt", "5DT Data Glove Ultra 5, right", false},
+    SupportedDevice{{0x5D70, 0x0011}, -1, NodeKind::hidraw, "5dt", "5DT Data Glove Ultra 5, left", false},
+};
+
+}  // namespace
+
+std::string_view to_string(NodeKind k) noexcept {
+  switch (k) {
+    case NodeKind::usb: return "usb";
+    case NodeKind::hidraw: return "hidraw";
+    case NodeKind::serial: return "serial";
+    case NodeKind::evdev: return "evdev";
+  }
+  return "unknown";
+}
+
+std::span<const SupportedDevice> supported_devices() noexcept { return kDevices; }
+
+std::optional<SupportedDevice> find_supported(UsbId id, int interface_number) noexcept {
+  for (const SupportedDevice& d : kDevices) {
+    if (!(d.id == id)) continue;
+    if (d.interface_number >= 0 && interface_number >= 0 && d.interface_number != interface_number) continue;
+    return d;
+  }
+  return std::nullopt;
+}
+
+std::string hex4(std::uint16_t v) {
+  std::array<char, 8> buf{};
+  std::snprintf(buf.data(), buf.size(), "%04x", v);
+  return buf.data();
+}
+
+std::string udev_rule_for(UsbId id) {
+  const std::string ids = "ATTRS{idVendor}==\"" + hex4(id.vendor_id) + "\", ATTRS{idProduct}==\"" +
+                          hex4(id.product_id) + "\"";
+  const auto entry = find_supported(id);
+  const bool serial = entry && entry->node == NodeKind::serial;
+  const std::string mm_ignore = serial ? ", ENV{ID_MM_DEVICE_IGNORE}=\"1\"" : "";
+  std::string rule = "SUBSYSTEM==\"usb\", ENV{DEVTYPE}==\"usb_device\", " + ids + ", TAG+=\"uaccess\"" + mm_ignore;
+  if (entry && entry->node == NodeKind::hidraw)
+    rule += "\nKERNEL==\"hidraw*\", SUBSYSTEM==\"hidraw\", " + ids + ", TAG+=\"uaccess\"";
+  if (serial) rule += "\nSUBSYSTEM==\"tty\", " + ids + ", TAG+=\"uaccess\"" + mm_ignore;
+  return rule;
+}
+
+}  // namespace tactus::drivers

@@ -1,0 +1,131 @@
+// Simulated Novint Falcon: a UsbTransport that speaks the Falcon's bytes (FTDI control requests and
+// status bytes, the boot loader's probe, firmware echo, 16-byte frames with one reply per write)
+// over a model of its mechanism: effective mass, damping, motor saturation, encoder quantisation,
+// workspace end stops, homing. A scripted hand holds the grip through a spring-damper.
+//
+// In simulated-device mode there is no real firmware: the twin's boot loader accepts any bytes,
+// so callers may pass a synthetic image (e.g. sim::synthetic_falcon_firmware()).
+//
+// Every transfer first advances the dynamics to clock.now(). Methods lock an internal mutex, so
+// fault switches may be flipped from a test thread while a haptic thread talks to the twin.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <vector>
+
+#include "tactus/core/clock.hpp"
+#include "tactus/core/vec.hpp"
+#include "tactus/drivers/falcon_kinematics.hpp"
+#include "tactus/drivers/falcon_protocol.hpp"
+#include "tactus/drivers/transport.hpp"
+
+namespace tactus::sim {
+
+struct FalconTwinOptions {
+  std::function<Vec3(double t_s)> hand_target_m;  // the scripted user hand, device frame; empty = no hand
+  double hand_stiffness_n_per_m = 300;
+  double hand_damping_n_s_per_m = 2;
+  std::int64_t added_latency_ns = 0;  // transport latency fault: replies become readable this late
+  double effective_mass_kg = 0.12;    // grip + arms, reflected to the grip
+  double damping_n_s_per_m = 0.5;     // the mechanism's own viscous damping
+  double end_stop_n_per_m = 4000;     // stiffness of the mechanical limits
+  int firmware_failures = 0;          // the first N firmware loads echo a corrupted byte
+  bool start_homed = false;           // encoders already referenced (skips the homing offset)
+  /// true: the simulated user sweeps the grip through the index marks as soon as homing is asked
+  /// for, so every arm homes at once. false: an arm homes only when the scripted hand moves it
+  /// through its index angle (the arm angle of the workspace centre).
+  bool auto_home = true;
+  std::array<std::int16_t, 3> unhomed_offset_counts{97, -53, 31};  // encoder error until homed
+  drivers::falcon::Geometry geometry{};
+  std::int64_t physics_step_ns = 100'000;  // 10 kHz integration
+};
+
+/// Any bytes will do for the twin's boot loader; this is a deterministic 1 KiB image.
+[[nodiscard]] std::vector<std::uint8_t> synthetic_falcon_firmware();
+
+class FalconTwin final : public drivers::UsbTransport {
+ public:
+  FalconTwin(Clock& clock, FalconTwinOptions opts);
+
+  // UsbTransport
+  drivers::IoResult control(std::uint8_t request_type, std::uint8_t request, std::uint16_t value,
+                            std::uint16_t index, std::span<std::uint8_t> data,
+                            std::int64_t timeout_us) noexcept override;
+  drivers::IoResult bulk_write(std::uint8_t endpoint, std::span<const std::uint8_t> data,
+                               std::int64_t timeout_us) noexcept override;
+  drivers::IoResult bulk_read(std::uint8_t endpoint, std::span<std::uint8_t> data,
+                              std::int64_t timeout_us) noexcept override;
+  drivers::IoStatus reopen() noexcept override;
+  [[nodiscard]] drivers::UsbId id() const noexcept override { return drivers::falcon::kUsbId; }
+  [[nodiscard]] std::string describe() const override { return "simulated Falcon"; }
+
+  // Faults
+  void unplug();                     // every transfer fails with `disconnected`; the firmware is lost
+  void replug();                     // back on the bus: reopen() succeeds, firmware must be reloaded
+  void set_stall(bool stalled);      // bulk transfers fail with `stall`
+  void inject_garbage(int n_frames); // the next n replies are corrupted bytes
+  void set_short_reads(bool on);     // each bulk read returns at most a few data bytes
+  void set_permission_denied(bool denied);  // transfers and reopen() fail with `access` until cleared
+  void set_added_latency_ns(std::int64_t latency_ns);
+  void set_hand_target(std::function<Vec3(double t_s)> target);
+
+  // Observation, for tests
+  [[nodiscard]] Vec3 true_position_m() const;
+  [[nodiscard]] Vec3 true_velocity_m_per_s() const;
+  [[nodiscard]] Vec3 motor_force_n() const;  // the Cartesian force the motors render now
+  [[nodiscard]] drivers::falcon::Command last_command() const;
+  [[nodiscard]] std::uint64_t commands_received() const;
+  [[nodiscard]] int firmware_loads_started() const;
+  [[nodiscard]] bool running() const;  // firmware loaded and in normal mode
+
+ private:
+  enum class Mode : std::uint8_t { off, boot, boot_probed, loading, running };
+  struct Segment {
+    std::int64_t ready_ns = 0;
+    std::uint8_t len = 0;
+    std::array<std::uint8_t, 32> bytes{};
+  };
+  void queue(std::span<const std::uint8_t> bytes);
+  void advance_to(std::int64_t t_ns);
+  void step(double dt_s);
+  void on_boot_bytes(std::span<const std::uint8_t> bytes);
+  void on_command(const drivers::falcon::Command& c);
+  [[nodiscard]] drivers::IoStatus gate() const;
+
+  Clock& clock_;
+  FalconTwinOptions opts_;
+  drivers::falcon::Kinematics kin_;
+  mutable std::mutex mu_;
+  // bus and faults
+  bool plugged_ = true, opened_ = true, stalled_ = false, denied_ = false, short_reads_ = false;
+  int garbage_frames_ = 0;
+  std::uint32_t rng_ = 0x12345678u;
+  // FTDI state
+  int baud_ = 9600;
+  bool dtr_ = false;
+  // microcontroller
+  Mode mode_ = Mode::boot;
+  std::array<std::uint8_t, 8> boot_buf_{};
+  std::size_t boot_fill_ = 0;
+  int loads_started_ = 0;
+  std::uint64_t firmware_bytes_ = 0;
+  bool corrupt_this_load_ = false;
+  drivers::falcon::FrameAssembler commands_;
+  drivers::falcon::Command command_{};
+  std::uint64_t commands_received_ = 0;
+  std::uint8_t homed_mask_ = 0;
+  std::array<double, 3> index_angle_rad_{};
+  // IN queue (ring)
+  static constexpr std::size_t kSegments = 256;
+  std::array<Segment, kSegments> segs_{};
+  std::size_t seg_head_ = 0, seg_count_ = 0, seg_offset_ = 0;
+  // mechanism
+  std::int64_t t_ns_ = 0;
+  Vec3 p_{}, v_{};
+  Vec3 motor_force_{};
+};
+
+}  // namespace tactus::sim

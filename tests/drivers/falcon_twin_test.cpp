@@ -1,0 +1,252 @@
+// The Falcon driver end to end against its simulated twin: firmware load, homing, pose, force, and
+// the faults (unplug and replug, stall, garbage, short reads, permission denied, latency).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "tactus/drivers/falcon.hpp"
+#include "tactus/sim/falcon_twin.hpp"
+
+namespace tactus {
+namespace {
+
+using drivers::FalconDevice;
+using drivers::FalconOptions;
+using sim::FalconTwin;
+using sim::FalconTwinOptions;
+
+struct Rig {
+  ManualClock clock{1'000'000'000};
+  FalconTwin* twin = nullptr;
+  std::unique_ptr<FalconDevice> dev;
+
+  Status open(FalconTwinOptions topts = {}, FalconOptions fopts = {}) {
+    auto t = std::make_unique<FalconTwin>(clock, std::move(topts));
+    twin = t.get();
+    if (fopts.firmware.empty()) fopts.firmware = sim::synthetic_falcon_firmware();
+    auto d = FalconDevice::open(std::move(t), clock, fopts);
+    if (!d) return d.error();
+    dev = std::move(d.value());
+    return Ok{};
+  }
+  /// One haptic tick: read, then write the force, then 1 ms passes.
+  bool tick(DeviceSample& s, const Vec3& f = {}) {
+    const bool got = dev->read(s);
+    dev->write_force(f);
+    clock.advance_ns(1'000'000);
+    return got;
+  }
+};
+
+FalconTwinOptions hand_at(Vec3 p) {
+  FalconTwinOptions o;
+  o.hand_target_m = [p](double) { return p; };
+  return o;
+}
+
+TEST(FalconTwinDriver, OpensHomesAndTracksTheHand) {
+  Rig r;
+  auto o = hand_at({0.02, -0.01, 0.015});
+  { const Status st = r.open(o); ASSERT_TRUE(st.ok()) << st.error().message; }
+  EXPECT_TRUE(r.twin->running());
+  DeviceSample s;
+  for (int i = 0; i < 300; ++i) r.tick(s);
+  ASSERT_TRUE(s.valid);
+  EXPECT_EQ(r.dev->state(), DeviceState::ok);
+  EXPECT_LT(norm(s.position_m - r.twin->true_position_m()), 3e-4);  // encoder quantisation only
+  EXPECT_LT(norm(s.position_m - Vec3{0.02, -0.01, 0.015}), 1e-3);
+  EXPECT_EQ(r.dev->stats().bad_frames, 0u);
+}
+
+TEST(FalconTwinDriver, VelocityFollowsAMovingHand) {
+  Rig r;
+  FalconTwinOptions o;
+  o.hand_stiffness_n_per_m = 2000;
+  o.hand_target_m = [](double t) { return Vec3{0.02 * std::sin(2 * M_PI * 1.0 * t), 0, 0}; };
+  { const Status st = r.open(o); ASSERT_TRUE(st.ok()) << st.error().message; }
+  DeviceSample s;
+  double worst = 0;
+  for (int i = 0; i < 2000; ++i) {
+    r.tick(s);
+    if (i > 500) worst = std::max(worst, std::abs(s.velocity_m_per_s.x - r.twin->true_velocity_m_per_s().x));
+  }
+  EXPECT_LT(worst, 0.03);  // peak speed is ~0.125 m/s
+}
+
+TEST(FalconTwinDriver, ForcePushesTheGripAgainstTheHand) {
+  Rig r;
+  { const Status st = r.open(hand_at({})); ASSERT_TRUE(st.ok()) << st.error().message; }
+  DeviceSample s;
+  for (int i = 0; i < 500; ++i) r.tick(s, {2.0, 0.0, 0.0});
+  // Hand spring 300 N/m against 2 N: about 6.7 mm to the right.
+  EXPECT_NEAR(r.twin->true_position_m().x, 2.0 / 300.0, 1e-3);
+  EXPECT_NEAR(r.twin->true_position_m().y, 0.0, 1e-3);
+  EXPECT_NEAR(r.twin->motor_force_n().x, 2.0, 0.05);
+}
+
+TEST(FalconTwinDriver, SaturatedForceKeepsItsDirection) {
+  Rig r;
+  { const Status st = r.open(hand_at({})); ASSERT_TRUE(st.ok()) << st.error().message; }
+  DeviceSample s;
+  const Vec3 asked{60, 60, 0};
+  for (int i = 0; i < 20; ++i) r.tick(s, asked);
+  const Vec3 f = r.twin->motor_force_n();
+  EXPECT_LT(norm(f), norm(asked));
+  EXPECT_GT(dot(normalized(f), normalized(asked)), 0.999);
+  EXPECT_GT(r.dev->stats().saturated_commands, 0u);
+}
+
+TEST(FalconTwinDriver, FirmwareLoadIsRetried) {
+  Rig r;
+  FalconTwinOptions o = hand_at({});
+  o.firmware_failures = 2;
+  { const Status st = r.open(o); ASSERT_TRUE(st.ok()) << st.error().message; }
+  EXPECT_EQ(r.dev->stats().firmware_attempts, 3);
+  EXPECT_EQ(r.twin->firmware_loads_started(), 3);
+}
+
+TEST(FalconTwinDriver, FirmwareLoadGivesUpAfterTheRetries) {
+  Rig r;
+  FalconTwinOptions o = hand_at({});
+  o.firmware_failures = 100;
+  FalconOptions f;
+  f.firmware_retries = 3;
+  const Status s = r.open(o, f);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("failed 3 times"), std::string::npos) << s.error().message;
+  EXPECT_NE(s.error().message.find("echo"), std::string::npos) << s.error().message;
+}
+
+TEST(FalconTwinDriver, MissingFirmwareIsAClearError) {
+  ManualClock clock;
+  auto t = std::make_unique<FalconTwin>(clock, FalconTwinOptions{});
+  auto d = FalconDevice::open(std::move(t), clock, FalconOptions{});
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.error().message.find("firmware"), std::string::npos);
+  const auto f = drivers::load_falcon_firmware("/nonexistent/falcon.bin");
+  ASSERT_FALSE(f.ok());
+  EXPECT_NE(f.error().message.find("/nonexistent/falcon.bin"), std::string::npos);
+}
+
+TEST(FalconTwinDriver, HomingWaitsForTheArmsToPassTheirIndex) {
+  Rig r;
+  FalconTwinOptions o;
+  o.auto_home = false;
+  o.hand_stiffness_n_per_m = 1000;
+  // The hand starts off-centre and sweeps through the centre (the index angle of every arm).
+  o.hand_target_m = [](double t) { return Vec3{0, 0, 0.02 * std::cos(2 * M_PI * 0.5 * (t - 1.0))}; };
+  { const Status st = r.open(o); ASSERT_TRUE(st.ok()) << st.error().message; }
+  EXPECT_GT(r.clock.now_ns(), 1'000'000'000 + 100'000'000);  // it took the sweep, not one frame
+  DeviceSample s;
+  r.tick(s);
+  r.tick(s);
+  EXPECT_LT(norm(s.position_m - r.twin->true_position_m()), 3e-4);  // offsets removed by homing
+}
+
+TEST(FalconTwinDriver, HomingTimesOutWhenTheGripStaysAway) {
+  Rig r;
+  FalconTwinOptions o = hand_at({0.03, 0.03, 0.02});
+  o.auto_home = false;
+  FalconOptions f;
+  f.homing_timeout_ns = 200'000'000;
+  const Status st = r.open(o, f);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.error().message.find("did not home"), std::string::npos);
+}
+
+TEST(FalconTwinDriver, PermissionDeniedNamesTheUdevRule) {
+  Rig r;
+  ManualClock& clock = r.clock;
+  auto t = std::make_unique<FalconTwin>(clock, FalconTwinOptions{});
+  t->set_permission_denied(true);
+  FalconOptions f;
+  f.firmware = sim::synthetic_falcon_firmware();
+  auto d = FalconDevice::open(std::move(t), clock, f);
+  ASSERT_FALSE(d.ok());
+  const std::string& m = d.error().message;
+  EXPECT_NE(m.find("permission denied"), std::string::npos) << m;
+  EXPECT_NE(m.find("TAG+=\"uaccess\""), std::string::npos) << m;
+  EXPECT_NE(m.find("0403"), std::string::npos) << m;
+  EXPECT_NE(m.find("cb48"), std::string::npos) << m;
+}
+
+TEST(FalconTwinFaults, UnplugIsReportedWithinOneReadAndReplugResumes) {
+  Rig r;
+  { const Status st = r.open(hand_at({0.01, 0, 0})); ASSERT_TRUE(st.ok()) << st.error().message; }
+  DeviceSample s;
+  for (int i = 0; i < 50; ++i) ASSERT_TRUE(r.tick(s, {0.5, 0, 0}));
+  r.twin->unplug();
+  EXPECT_FALSE(r.dev->read(s));
+  EXPECT_EQ(r.dev->state(), DeviceState::lost);
+  EXPECT_FALSE(r.dev->write_force({1, 0, 0}));
+  EXPECT_FALSE(r.dev->read(s));
+  // Reconnecting while unplugged fails with a clear message and changes nothing.
+  const Status early = r.dev->reconnect();
+  ASSERT_FALSE(early.ok());
+  EXPECT_NE(early.error().message.find("disconnected"), std::string::npos);
+  r.twin->replug();
+  ASSERT_TRUE(r.dev->reconnect().ok());
+  EXPECT_EQ(r.twin->firmware_loads_started(), 2);  // firmware reloaded after power loss
+  for (int i = 0; i < 50; ++i) ASSERT_TRUE(r.tick(s));
+  EXPECT_EQ(r.dev->state(), DeviceState::ok);
+  EXPECT_LT(norm(s.position_m - Vec3{0.01, 0, 0}), 1e-3);
+}
+
+TEST(FalconTwinFaults, StallIsAnErrorAndReconnectRecovers) {
+  Rig r;
+  { const Status st = r.open(hand_at({})); ASSERT_TRUE(st.ok()) << st.error().message; }
+  DeviceSample s;
+  r.tick(s);
+  r.twin->set_stall(true);
+  EXPECT_FALSE(r.dev->read(s));
+  EXPECT_EQ(r.dev->state(), DeviceState::error);
+  EXPECT_FALSE(r.dev->write_force({}));
+  r.twin->set_stall(false);
+  ASSERT_TRUE(r.dev->reconnect().ok());
+  EXPECT_TRUE(r.tick(s));
+}
+
+TEST(FalconTwinFaults, GarbageIsSkippedAndTrackingContinues) {
+  Rig r;
+  { const Status st = r.open(hand_at({-0.01, 0.01, 0})); ASSERT_TRUE(st.ok()) << st.error().message; }
+  DeviceSample s;
+  for (int i = 0; i < 20; ++i) r.tick(s);
+  r.twin->inject_garbage(10);
+  int good = 0;
+  for (int i = 0; i < 100; ++i) good += r.tick(s) ? 1 : 0;
+  EXPECT_GE(good, 85);
+  EXPECT_GT(r.dev->stats().garbage_bytes + r.dev->stats().bad_frames, 0u);
+  EXPECT_LT(norm(s.position_m - Vec3{-0.01, 0.01, 0}), 1e-3);
+  EXPECT_NE(r.dev->state(), DeviceState::lost);
+}
+
+TEST(FalconTwinFaults, ShortReadsStillGiveFrames) {
+  Rig r;
+  { const Status st = r.open(hand_at({0, 0.02, 0})); ASSERT_TRUE(st.ok()) << st.error().message; }
+  r.twin->set_short_reads(true);
+  DeviceSample s;
+  int good = 0;
+  for (int i = 0; i < 200; ++i) good += r.tick(s) ? 1 : 0;
+  EXPECT_GT(good, 150);  // a frame needs ~4 short reads; read() makes up to 4 per tick
+  EXPECT_LT(norm(s.position_m - Vec3{0, 0.02, 0}), 1e-3);
+}
+
+TEST(FalconTwinFaults, AddedLatencyMakesSamplesStaleAndRecovers) {
+  Rig r;
+  { const Status st = r.open(hand_at({})); ASSERT_TRUE(st.ok()) << st.error().message; }
+  DeviceSample s;
+  ASSERT_TRUE(r.tick(s));
+  r.twin->set_added_latency_ns(20'000'000);  // replies readable 20 ms after their command
+  int got = 0;
+  for (int i = 0; i < 10; ++i) got += r.tick(s) ? 1 : 0;
+  EXPECT_LE(got, 1);  // only the reply already on its way before the fault
+  EXPECT_EQ(r.dev->state(), DeviceState::stale);
+  EXPECT_GE(r.dev->stats().missed_replies, 9u);
+  r.twin->set_added_latency_ns(0);
+  for (int i = 0; i < 30; ++i) r.tick(s);  // the late replies drain, fresh ones follow
+  EXPECT_EQ(r.dev->state(), DeviceState::ok);
+}
+
+}  // namespace
+}  // namespace tactus

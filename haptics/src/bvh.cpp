@@ -10,31 +10,28 @@ namespace tactus::haptics {
 namespace {
 
 struct BuildPrim {
-  Vec3 lo, hi, centroid;
-  std::uint32_t packed;  // index into the unsorted packed array
+  float lo[3], hi[3], c[3];  // bounds rounded outward; centroid
+  std::uint32_t source;      // triangle index in the source mesh
 };
 
-struct Box {
-  Vec3 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
-          std::numeric_limits<double>::infinity()};
-  Vec3 hi{-std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
-          -std::numeric_limits<double>::infinity()};
-  void grow(const Vec3& p) {
-    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
-    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+struct FBox {
+  float lo[3] = {std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity(),
+                 std::numeric_limits<float>::infinity()};
+  float hi[3] = {-std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
+                 -std::numeric_limits<float>::infinity()};
+  void grow(const float* l, const float* h) {
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], l[a]);
+      hi[a] = std::max(hi[a], h[a]);
+    }
   }
-  void grow(const Box& b) {
-    grow(b.lo);
-    grow(b.hi);
-  }
-  [[nodiscard]] double area() const {
-    const Vec3 e = hi - lo;
-    if (e.x < 0) return 0.0;
-    return 2.0 * (e.x * e.y + e.y * e.z + e.z * e.x);
+  void grow(const FBox& b) { grow(b.lo, b.hi); }
+  [[nodiscard]] float area() const {
+    const float ex = hi[0] - lo[0], ey = hi[1] - lo[1], ez = hi[2] - lo[2];
+    if (ex < 0) return 0.0f;
+    return 2.0f * (ex * ey + ey * ez + ez * ex);
   }
 };
-
-double axis(const Vec3& v, int a) { return a == 0 ? v.x : (a == 1 ? v.y : v.z); }
 
 float round_down(double v) {
   float f = static_cast<float>(v);
@@ -47,6 +44,7 @@ float round_up(double v) {
   return f;
 }
 
+/// Binned-SAH builder; partitions the (40-byte) primitive records in place.
 class Builder {
  public:
   Builder(std::vector<BuildPrim>& prims, std::vector<BvhNode>& nodes) : prims_(prims), nodes_(nodes) {}
@@ -55,104 +53,130 @@ class Builder {
   std::size_t leaves = 0;
 
   void build(std::uint32_t node, std::size_t begin, std::size_t end, int level) {
-    depth = std::max(depth, level);
-    Box bounds, cbounds;
+    FBox bounds, cbounds;
+    measure(begin, end, bounds, cbounds);
+    build(node, begin, end, level, bounds, cbounds);
+  }
+
+  void measure(std::size_t begin, std::size_t end, FBox& bounds, FBox& cbounds) const {
     for (std::size_t i = begin; i < end; ++i) {
-      bounds.grow(Box{prims_[i].lo, prims_[i].hi});
-      cbounds.grow(prims_[i].centroid);
+      const BuildPrim& p = prims_[i];
+      bounds.grow(p.lo, p.hi);
+      cbounds.grow(p.c, p.c);
     }
+  }
+
+  // bounds / cbounds: of the primitives' boxes and of their centroids over [begin, end).
+  void build(std::uint32_t node, std::size_t begin, std::size_t end, int level, const FBox& bounds,
+             const FBox& cbounds) {
+    depth = std::max(depth, level);
     BvhNode& n = nodes_[node];
-    n.lo[0] = round_down(bounds.lo.x); n.lo[1] = round_down(bounds.lo.y); n.lo[2] = round_down(bounds.lo.z);
-    n.hi[0] = round_up(bounds.hi.x); n.hi[1] = round_up(bounds.hi.y); n.hi[2] = round_up(bounds.hi.z);
+    for (int a = 0; a < 3; ++a) {
+      n.lo[a] = bounds.lo[a];
+      n.hi[a] = bounds.hi[a];
+    }
     const std::size_t count = end - begin;
     if (count <= static_cast<std::size_t>(TriangleBvh<double>::kLeafSize)) {
-      make_leaf(node, begin, count);
+      n.index = static_cast<std::uint32_t>(begin);
+      n.count = static_cast<std::uint32_t>(count);
+      ++leaves;
       return;
     }
-    std::size_t mid = begin;
-    const Vec3 ext = cbounds.hi - cbounds.lo;
     int ax = 0;
-    if (ext.y > ext.x && ext.y >= ext.z) ax = 1;
-    else if (ext.z > ext.x && ext.z > ext.y) ax = 2;
-    const double lo = axis(cbounds.lo, ax), span = axis(ext, ax);
-    if (span <= 0.0) {
-      mid = begin + count / 2;  // all centroids coincide: split by count
+    float ext[3];
+    for (int a = 0; a < 3; ++a) ext[a] = cbounds.hi[a] - cbounds.lo[a];
+    if (ext[1] > ext[ax]) ax = 1;
+    if (ext[2] > ext[ax]) ax = 2;
+    const float lo = cbounds.lo[ax], span = ext[ax];
+    BuildPrim* first = prims_.data() + begin;
+    BuildPrim* last = prims_.data() + end;
+    std::size_t mid = begin + count / 2;
+    FBox lb, lc, rb, rc;
+    bool have_child_bounds = false;
+    auto median_split = [&] {
+      std::nth_element(first, prims_.data() + mid, last,
+                       [ax](const BuildPrim& a, const BuildPrim& b) { return a.c[ax] < b.c[ax]; });
+    };
+    if (!(span > 0.0f)) {
+      // All centroids coincide: split by count.
     } else if (level >= 40) {
-      // Deep: median split guarantees logarithmic depth (bounds the query stack).
-      mid = begin + count / 2;
-      std::nth_element(prims_.begin() + static_cast<std::ptrdiff_t>(begin),
-                       prims_.begin() + static_cast<std::ptrdiff_t>(mid),
-                       prims_.begin() + static_cast<std::ptrdiff_t>(end),
-                       [ax](const BuildPrim& a, const BuildPrim& b) { return axis(a.centroid, ax) < axis(b.centroid, ax); });
+      median_split();  // deep: a median split bounds the depth (and the query stack)
     } else {
       constexpr int kBins = 16;
-      std::array<Box, kBins> bin_box{};
+      std::array<FBox, kBins> bin_box{}, bin_cbox{};
       std::array<std::size_t, kBins> bin_count{};
-      const double scale = kBins / span;
+      const float scale = static_cast<float>(kBins) / span;
       auto bin_of = [&](const BuildPrim& p) {
-        const int b = static_cast<int>((axis(p.centroid, ax) - lo) * scale);
+        const int b = static_cast<int>((p.c[ax] - lo) * scale);
         return std::clamp(b, 0, kBins - 1);
       };
-      for (std::size_t i = begin; i < end; ++i) {
-        const int b = bin_of(prims_[i]);
-        bin_box[static_cast<std::size_t>(b)].grow(Box{prims_[i].lo, prims_[i].hi});
-        ++bin_count[static_cast<std::size_t>(b)];
+      for (auto* it = first; it != last; ++it) {
+        const BuildPrim& p = *it;
+        const auto b = static_cast<std::size_t>(bin_of(p));
+        bin_box[b].grow(p.lo, p.hi);
+        bin_cbox[b].grow(p.c, p.c);
+        ++bin_count[b];
       }
-      std::array<double, kBins> right_area{};
+      std::array<float, kBins> right_area{};
       std::array<std::size_t, kBins> right_count{};
-      Box acc;
+      FBox acc;
       std::size_t acc_n = 0;
-      for (int b = kBins - 1; b > 0; --b) {
-        acc.grow(bin_box[static_cast<std::size_t>(b)]);
-        acc_n += bin_count[static_cast<std::size_t>(b)];
-        right_area[static_cast<std::size_t>(b)] = acc.area();
-        right_count[static_cast<std::size_t>(b)] = acc_n;
+      for (std::size_t b = kBins - 1; b > 0; --b) {
+        acc.grow(bin_box[b]);
+        acc_n += bin_count[b];
+        right_area[b] = acc.area();
+        right_count[b] = acc_n;
       }
-      Box left;
+      FBox left;
       std::size_t left_n = 0;
-      double best_cost = std::numeric_limits<double>::infinity();
+      float best_cost = std::numeric_limits<float>::infinity();
       int best_split = -1;
-      for (int b = 1; b < kBins; ++b) {
-        left.grow(bin_box[static_cast<std::size_t>(b - 1)]);
-        left_n += bin_count[static_cast<std::size_t>(b - 1)];
-        const std::size_t rn = right_count[static_cast<std::size_t>(b)];
-        if (left_n == 0 || rn == 0) continue;
-        const double cost = left.area() * static_cast<double>(left_n) +
-                            right_area[static_cast<std::size_t>(b)] * static_cast<double>(rn);
+      for (std::size_t b = 1; b < kBins; ++b) {
+        left.grow(bin_box[b - 1]);
+        left_n += bin_count[b - 1];
+        if (left_n == 0 || right_count[b] == 0) continue;
+        const float cost = left.area() * static_cast<float>(left_n) + right_area[b] * static_cast<float>(right_count[b]);
         if (cost < best_cost) {
           best_cost = cost;
-          best_split = b;
+          best_split = static_cast<int>(b);
         }
       }
       if (best_split < 0) {
-        mid = begin + count / 2;
-        std::nth_element(prims_.begin() + static_cast<std::ptrdiff_t>(begin),
-                         prims_.begin() + static_cast<std::ptrdiff_t>(mid),
-                         prims_.begin() + static_cast<std::ptrdiff_t>(end),
-                         [ax](const BuildPrim& a, const BuildPrim& b) { return axis(a.centroid, ax) < axis(b.centroid, ax); });
+        median_split();
       } else {
-        auto it = std::partition(prims_.begin() + static_cast<std::ptrdiff_t>(begin),
-                                 prims_.begin() + static_cast<std::ptrdiff_t>(end),
-                                 [&](const BuildPrim& p) { return bin_of(p) < best_split; });
-        mid = static_cast<std::size_t>(it - prims_.begin());
+        auto* it = std::partition(first, last, [&](const BuildPrim& p) { return bin_of(p) < best_split; });
+        mid = static_cast<std::size_t>(it - prims_.data());
+        if (mid == begin || mid == end) {
+          mid = begin + count / 2;
+          median_split();
+        } else {
+          for (std::size_t b = 0; b < kBins; ++b) {
+            if (static_cast<int>(b) < best_split) {
+              lb.grow(bin_box[b]);
+              lc.grow(bin_cbox[b]);
+            } else {
+              rb.grow(bin_box[b]);
+              rc.grow(bin_cbox[b]);
+            }
+          }
+          have_child_bounds = true;
+        }
       }
     }
-    if (mid == begin || mid == end) mid = begin + count / 2;
+    if (!have_child_bounds) {
+      measure(begin, mid, lb, lc);
+      measure(mid, end, rb, rc);
+    }
     const auto first_child = static_cast<std::uint32_t>(nodes_.size());
     nodes_.emplace_back();
     nodes_.emplace_back();
     nodes_[node].index = first_child;
     nodes_[node].count = 0;
-    build(first_child, begin, mid, level + 1);
-    build(first_child + 1, mid, end, level + 1);
+    build(first_child, begin, mid, level + 1, lb, lc);
+    build(first_child + 1, mid, end, level + 1, rb, rc);
   }
 
  private:
-  void make_leaf(std::uint32_t node, std::size_t begin, std::size_t count) {
-    nodes_[node].index = static_cast<std::uint32_t>(begin);
-    nodes_[node].count = static_cast<std::uint32_t>(count);
-    ++leaves;
-  }
   std::vector<BuildPrim>& prims_;
   std::vector<BvhNode>& nodes_;
 };
@@ -304,12 +328,8 @@ TriangleBvh<T> TriangleBvh<T>::build(const std::vector<Vec3>& positions, const s
   const auto t0 = std::chrono::steady_clock::now();
   TriangleBvh<T> bvh;
   std::vector<BuildPrim> prims;
-  std::vector<PackedTriangle<T>> unsorted;
-  std::vector<std::uint32_t> unsorted_src;
   const std::size_t tri_count = indices.size() / 3;
   prims.reserve(tri_count);
-  unsorted.reserve(tri_count);
-  unsorted_src.reserve(tri_count);
   double max_coord = 0.0;
   for (std::size_t t = 0; t < tri_count; ++t) {
     const auto i0 = indices[3 * t], i1 = indices[3 * t + 1], i2 = indices[3 * t + 2];
@@ -326,38 +346,43 @@ TriangleBvh<T> TriangleBvh<T>::build(const std::vector<Vec3>& positions, const s
       ++bvh.stats_.dropped_degenerate;
       continue;
     }
-    PackedTriangle<T> pt;
-    pt.v0 = to_v3<T>(a);
-    pt.e1 = to_v3<T>(b - a);
-    pt.e2 = to_v3<T>(c - a);
-    pt.n = to_v3<T>(nrm / len);
     BuildPrim bp;
-    bp.lo = {std::min({a.x, b.x, c.x}), std::min({a.y, b.y, c.y}), std::min({a.z, b.z, c.z})};
-    bp.hi = {std::max({a.x, b.x, c.x}), std::max({a.y, b.y, c.y}), std::max({a.z, b.z, c.z})};
-    bp.centroid = (a + b + c) / 3.0;
-    bp.packed = static_cast<std::uint32_t>(unsorted.size());
+    bp.source = static_cast<std::uint32_t>(t);
+    bp.lo[0] = round_down(std::min({a.x, b.x, c.x}));
+    bp.lo[1] = round_down(std::min({a.y, b.y, c.y}));
+    bp.lo[2] = round_down(std::min({a.z, b.z, c.z}));
+    bp.hi[0] = round_up(std::max({a.x, b.x, c.x}));
+    bp.hi[1] = round_up(std::max({a.y, b.y, c.y}));
+    bp.hi[2] = round_up(std::max({a.z, b.z, c.z}));
+    const Vec3 cen = (a + b + c) / 3.0;
+    bp.c[0] = static_cast<float>(cen.x);
+    bp.c[1] = static_cast<float>(cen.y);
+    bp.c[2] = static_cast<float>(cen.z);
     for (const Vec3& v : {a, b, c}) max_coord = std::max({max_coord, std::abs(v.x), std::abs(v.y), std::abs(v.z)});
     prims.push_back(bp);
-    unsorted.push_back(pt);
-    unsorted_src.push_back(static_cast<std::uint32_t>(t));
   }
   const double eps = static_cast<double>(std::numeric_limits<T>::epsilon());
   bvh.tol_ = static_cast<T>(std::max(16.0 * eps * max_coord, 1e-12));
   bvh.margin_ = static_cast<float>(64.0 * static_cast<double>(std::numeric_limits<float>::epsilon()) * max_coord + 1e-9);
   if (!prims.empty()) {
-    bvh.nodes_.reserve(2 * prims.size() / 2 + 2);
+    bvh.nodes_.reserve(prims.size());  // about 0.6 per triangle are used; untouched capacity costs no memory
     bvh.nodes_.emplace_back();
     Builder builder(prims, bvh.nodes_);
     builder.build(0, 0, prims.size(), 0);
     bvh.stats_.depth = builder.depth;
     bvh.stats_.leaves = builder.leaves;
-    bvh.tris_.reserve(prims.size());
-    bvh.source_index_.reserve(prims.size());
-    for (const auto& bp : prims) {
-      bvh.tris_.push_back(unsorted[bp.packed]);
-      bvh.source_index_.push_back(unsorted_src[bp.packed]);
+    bvh.tris_.resize(prims.size());
+    bvh.source_index_.resize(prims.size());
+    for (std::size_t i = 0; i < prims.size(); ++i) {
+      const std::uint32_t t = prims[i].source;
+      const Vec3 a = positions[indices[3 * t]], b = positions[indices[3 * t + 1]], c = positions[indices[3 * t + 2]];
+      PackedTriangle<T>& pt = bvh.tris_[i];
+      pt.v0 = to_v3<T>(a);
+      pt.e1 = to_v3<T>(b - a);
+      pt.e2 = to_v3<T>(c - a);
+      pt.n = to_v3<T>(normalized(cross(b - a, c - a)));
+      bvh.source_index_[i] = t;
     }
-    bvh.nodes_.shrink_to_fit();
   }
   bvh.stats_.triangles = bvh.tris_.size();
   bvh.stats_.nodes = bvh.nodes_.size();

@@ -1,6 +1,7 @@
 tactus_add_test(NAME haptics_tests SOURCES
   bvh_test.cpp
   world_test.cpp
+  hard_cases_test.cpp
   LIBS tactus::haptics)
 
 # Replaces global operator new to count allocations: its own executable.

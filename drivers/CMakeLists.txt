@@ -6,7 +6,10 @@ tactus_add_library(NAME drivers SOURCES
   src/falcon_protocol.cpp
   src/falcon_kinematics.cpp
   src/falcon.cpp
-  src/usb_libusb.cpp)
+  src/usb_libusb.cpp
+  src/serial_termios.cpp
+  src/opengloves_protocol.cpp
+  src/opengloves.cpp)
 target_include_directories(tactus_drivers PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tactus_drivers
   PUBLIC tactus::core

@@ -145,7 +145,8 @@ TEST(HidDescriptor, UnsignedMaximumInAShortItem) {
 
 TEST(HidDescriptor, UnitExponentNibbleIsSigned) {
   const Bytes b = {0x05, 0x01, 0x09, 0x30, 0x55, 0x0D, 0x65, 0x11, 0x75, 0x08, 0x95, 0x01, 0x81, 0x02};
-  const auto& f = parse_ok(b).reports.at(0).fields.at(0);
+  const auto d = parse_ok(b);
+  const auto& f = d.reports.at(0).fields.at(0);
   EXPECT_EQ(f.unit_exponent, -3);  // 0xD
   EXPECT_EQ(f.unit, 0x11u);        // SI linear, centimetres
 }
@@ -157,7 +158,8 @@ TEST(HidDescriptor, LongItemsAreSkipped) {
 
 TEST(HidDescriptor, VariableFieldRepeatsItsLastUsage) {
   const Bytes b = {0x05, 0x01, 0x09, 0x30, 0x09, 0x31, 0x75, 0x08, 0x95, 0x04, 0x81, 0x02};
-  const auto& f = parse_ok(b).reports.at(0).fields.at(0);
+  const auto d = parse_ok(b);
+  const auto& f = d.reports.at(0).fields.at(0);
   EXPECT_EQ(f.usage_of(0), 0x0001'0030u);
   EXPECT_EQ(f.usage_of(3), 0x0001'0031u);
 }

@@ -1,0 +1,98 @@
+// OpenGloves / LucidGloves over USB serial: finger curl, splay, joystick and buttons in, finger
+// servo forces out. A HandPoseSource.
+//
+// Threading: the glove is read on its own I/O thread (start(), or call poll() yourself) and each
+// decoded line is published through a wait-free triple buffer; read() takes the newest pose from
+// any one consumer thread. write_finger_forces() is real-time safe (one atomic store); the I/O
+// thread sends the command when it changes. A lost glove is reopened by the I/O thread.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <thread>
+
+#include "tactus/core/clock.hpp"
+#include "tactus/core/device.hpp"
+#include "tactus/core/result.hpp"
+#include "tactus/core/triple_buffer.hpp"
+#include "tactus/drivers/opengloves_protocol.hpp"
+#include "tactus/drivers/transport.hpp"
+
+namespace tactus::drivers {
+
+struct OpenGlovesOptions {
+  std::int32_t max_analog = 1023;              // the firmware's ANALOG_MAX (LucidGloves 1023, ESP32 builds 4095)
+  std::int64_t handshake_timeout_ns = 2'000'000'000;  // open() waits this long for a first good line
+  std::int64_t stale_after_ns = 100'000'000;   // no line for this long: DeviceState::stale
+  std::int64_t reconnect_interval_ns = 500'000'000;
+  bool invert_curl = false;                    // some builds report 0 = closed
+};
+
+struct OpenGlovesStats {
+  std::uint64_t lines = 0;      // decoded
+  std::uint64_t bad_lines = 0;  // rejected by the decoder
+  std::uint64_t overlong_lines = 0;
+  std::uint64_t force_writes = 0;
+  std::uint64_t reconnects = 0;
+  opengloves::DecodeResult last_error{};
+};
+
+class OpenGlovesDevice final : public HandPoseSource {
+ public:
+  [[nodiscard]] static Result<std::unique_ptr<OpenGlovesDevice>> open(std::unique_ptr<SerialTransport> transport,
+                                                                      Clock& clock, const OpenGlovesOptions& opts);
+  ~OpenGlovesDevice() override;
+  OpenGlovesDevice(const OpenGlovesDevice&) = delete;
+  OpenGlovesDevice& operator=(const OpenGlovesDevice&) = delete;
+
+  // HandPoseSource (one consumer thread)
+  bool read(HandPose& out) noexcept override;
+  [[nodiscard]] DeviceState state() const noexcept override;
+
+  /// Finger forces 0..1 (thumb..pinky), 1 = the servo holds the finger. Real-time safe.
+  void write_finger_forces(const std::array<float, opengloves::kFingers>& force01) noexcept;
+
+  /// I/O side: reads what has arrived (waiting at most timeout_us), publishes decoded lines, sends
+  /// a changed force command. Call from one thread only (the I/O thread, or a test).
+  IoStatus poll(std::int64_t timeout_us) noexcept;
+  /// Runs poll() on an own thread until stop() or destruction; reopens a lost glove.
+  void start();
+  void stop() noexcept;
+
+  /// Reopens after a loss (the I/O thread does this by itself every reconnect_interval_ns).
+  [[nodiscard]] IoStatus reconnect() noexcept;
+  /// Counters (owned by the I/O thread: read them there or after stop()).
+  [[nodiscard]] const OpenGlovesStats& stats() const noexcept { return stats_; }
+  /// The newest raw decoded line (I/O thread).
+  [[nodiscard]] const opengloves::Sample& last_sample() const noexcept { return last_sample_; }
+
+ private:
+  OpenGlovesDevice(std::unique_ptr<SerialTransport> t, Clock& clock, const OpenGlovesOptions& opts);
+  void on_line(std::string_view line) noexcept;
+  void send_force_if_changed() noexcept;
+
+  std::unique_ptr<SerialTransport> transport_;
+  Clock& clock_;
+  OpenGlovesOptions opts_;
+  opengloves::LineAssembler lines_;
+  opengloves::Sample last_sample_{};
+  TripleBuffer<HandPose> poses_;
+  std::uint64_t seq_ = 0;           // I/O thread
+  std::uint64_t read_seq_ = 0;      // consumer thread
+  std::atomic<std::int64_t> last_line_ns_{0};
+  std::atomic<DeviceState> state_{DeviceState::stale};
+  std::atomic<std::uint64_t> force_packed_{0};  // 5 x 12-bit forces, bit 63 = set
+  std::uint64_t force_sent_ = ~std::uint64_t{0};
+  std::int64_t next_reconnect_ns_ = 0;
+  OpenGlovesStats stats_{};
+  std::atomic<bool> running_{false};
+  std::thread thread_;
+};
+
+/// Opens an OpenGloves glove on a serial port at 115200 baud.
+[[nodiscard]] Result<std::unique_ptr<OpenGlovesDevice>> open_opengloves(const std::string& tty_path, Clock& clock,
+                                                                        const OpenGlovesOptions& opts = {});
+
+}  // namespace tactus::drivers

@@ -1,0 +1,296 @@
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <poll.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <string>
+#include <thread>
+
+#include "tactus/drivers/opengloves.hpp"
+#include "tactus/drivers/serial.hpp"
+#include "tactus/sim/opengloves_twin.hpp"
+
+namespace tactus {
+namespace {
+
+using namespace drivers;
+using namespace drivers::opengloves;
+
+TEST(OpenGlovesCodec, DecodesAGoldenLine) {
+  Sample s;
+  ASSERT_TRUE(decode_line("A0B1023C512D7E300F511G480HIL(AB)600P99\n", 1023, s).ok());
+  EXPECT_EQ(s.curl, (std::array<std::int32_t, 5>{0, 1023, 512, 7, 300}));
+  EXPECT_EQ(s.curl_present, 0x1F);
+  EXPECT_EQ(s.joy_x, 511);
+  EXPECT_EQ(s.joy_y, 480);
+  EXPECT_EQ(s.buttons, kJoyClick | kTrigger | kGrab);
+  EXPECT_EQ(s.splay_present, 0x01);
+  EXPECT_EQ(s.splay[0], 600);
+  EXPECT_TRUE(s.trigger_present);
+  EXPECT_EQ(s.trigger, 99);
+}
+
+TEST(OpenGlovesCodec, EncodesAGoldenLine) {
+  Sample s;
+  s.curl = {1, 2, 3, 4, 1023};
+  s.curl_present = 0x1F;
+  s.buttons = kA | kCalibrate;
+  std::array<char, 128> buf{};
+  const std::size_t n = encode_line(s, buf);
+  EXPECT_EQ(std::string(buf.data(), n), "A1B2C3D4E1023JO\n");
+  Sample back;
+  ASSERT_TRUE(decode_line(std::string_view(buf.data(), n), 1023, back).ok());
+  EXPECT_EQ(back, s);
+}
+
+TEST(OpenGlovesCodec, ForceLineGoldenBytes) {
+  std::array<char, 64> buf{};
+  const std::size_t n = encode_force({0, 250, 500, 1000, 1}, buf);
+  EXPECT_EQ(std::string(buf.data(), n), "A0B250C500D1000E1\n");
+  ForceCommand f{};
+  ASSERT_TRUE(decode_force(std::string_view(buf.data(), n), f));
+  EXPECT_EQ(f, (ForceCommand{0, 250, 500, 1000, 1}));
+  EXPECT_FALSE(decode_force("A0B250C500D1001E1\n", f));  // above 1000
+  EXPECT_FALSE(decode_force("A0B250C500E1\n", f));       // a finger missing
+  EXPECT_FALSE(decode_force("A0B250C500D10E1x\n", f));   // trailing junk
+}
+
+TEST(OpenGlovesCodec, BadLinesSayWhatAndWhere) {
+  Sample s;
+  struct Case {
+    const char* line;
+    DecodeError error;
+    std::size_t pos;
+  };
+  for (const Case c : {Case{"A12B\n", DecodeError::missing_value, 3}, Case{"A12Z5\n", DecodeError::unknown_key, 3},
+                       Case{"A1024\n", DecodeError::value_too_large, 0}, Case{"A1A2\n", DecodeError::duplicate_key, 2},
+                       Case{"A1(AB\n", DecodeError::unterminated, 2}, Case{"A1(XB)4\n", DecodeError::unknown_key, 2},
+                       Case{"A99999999999\n", DecodeError::value_too_large, 0}, Case{"\r\n", DecodeError::empty, 0},
+                       Case{"H5\n", DecodeError::unknown_key, 1}}) {
+    const DecodeResult r = decode_line(c.line, 1023, s);
+    EXPECT_EQ(r.error, c.error) << c.line;
+    EXPECT_EQ(r.position, c.pos) << c.line;
+  }
+}
+
+TEST(OpenGlovesCodec, LineAssemblerDropsOverlongLines) {
+  LineAssembler a;
+  std::vector<std::string> got;
+  std::string junk(600, 'x');
+  junk += "\nA5\n";
+  a.push(std::span(reinterpret_cast<const std::uint8_t*>(junk.data()), junk.size()),
+         [&](std::string_view l) { got.emplace_back(l); });
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0], "A5");
+  EXPECT_EQ(a.overlong_lines(), 1u);
+}
+
+struct GloveRig {
+  ManualClock clock{5'000'000'000};
+  sim::OpenGlovesTwin* twin = nullptr;
+  std::unique_ptr<OpenGlovesDevice> dev;
+  Status open(sim::OpenGlovesTwinOptions o = {}, OpenGlovesOptions d = {}) {
+    auto t = std::make_unique<sim::OpenGlovesTwin>(clock, std::move(o));
+    twin = t.get();
+    auto r = OpenGlovesDevice::open(std::move(t), clock, d);
+    if (!r) return r.error();
+    dev = std::move(r.value());
+    return Ok{};
+  }
+  void run_ms(int ms) {
+    for (int i = 0; i < ms; ++i) {
+      (void)dev->poll(0);
+      clock.advance_ns(1'000'000);
+    }
+  }
+};
+
+TEST(OpenGlovesTwin, DriverReadsTheScriptedHand) {
+  GloveRig r;
+  sim::OpenGlovesTwinOptions o;
+  o.curl01 = [](double) { return std::array<float, 5>{0.0f, 0.25f, 0.5f, 0.75f, 1.0f}; };
+  o.buttons = [](double) { return std::uint32_t{kTrigger}; };
+  ASSERT_TRUE(r.open(o).ok());
+  r.run_ms(50);
+  HandPose p;
+  ASSERT_TRUE(r.dev->read(p));
+  EXPECT_FALSE(r.dev->read(p));  // nothing new until the next line
+  for (std::size_t f = 0; f < 5; ++f) EXPECT_NEAR(p.flexion[f][1], 0.25f * static_cast<float>(f), 1e-3) << f;
+  EXPECT_NEAR(p.splay[2], 0.0f, 2e-3);
+  EXPECT_EQ(p.buttons, kTrigger);
+  EXPECT_EQ(r.dev->state(), DeviceState::ok);
+  EXPECT_GE(r.dev->stats().lines, 5u);
+}
+
+TEST(OpenGlovesTwin, ForceFeedbackReachesTheServosAndHoldsTheFinger) {
+  GloveRig r;
+  sim::OpenGlovesTwinOptions o;
+  o.curl01 = [](double t) {
+    const float c = static_cast<float>(std::min(1.0, (t - 5.0) * 2.0));
+    return std::array<float, 5>{c, c, c, c, c};
+  };
+  ASSERT_TRUE(r.open(o).ok());
+  r.run_ms(100);  // fingers at 0.2
+  r.dev->write_finger_forces({0.0f, 1.0f, 0.0f, 0.0f, 0.0f});
+  r.run_ms(300);  // the hand keeps closing
+  EXPECT_EQ(r.twin->forces(), (ForceCommand{0, 1000, 0, 0, 0}));
+  EXPECT_EQ(r.twin->force_lines(), 1u);  // sent once, not every poll
+  HandPose p;
+  ASSERT_TRUE(r.dev->read(p));
+  EXPECT_GT(p.flexion[0][0], 0.7f);
+  EXPECT_LT(p.flexion[1][0], 0.25f);  // the index finger was held
+}
+
+TEST(OpenGlovesTwin, GarbageLinesAreRejectedNotFatal) {
+  GloveRig r;
+  ASSERT_TRUE(r.open().ok());
+  r.twin->inject_garbage(20);
+  r.run_ms(600);  // 60 lines: 20 corrupted, 40 clean
+  EXPECT_GT(r.dev->stats().bad_lines, 5u);
+  EXPECT_GE(r.dev->stats().lines, 40u);
+  EXPECT_EQ(r.dev->state(), DeviceState::ok);
+}
+
+TEST(OpenGlovesTwin, StallGoesStaleUnplugGoesLostReplugResumes) {
+  GloveRig r;
+  ASSERT_TRUE(r.open().ok());
+  r.run_ms(20);
+  r.twin->set_stall(true);
+  r.run_ms(150);
+  EXPECT_EQ(r.dev->state(), DeviceState::stale);
+  r.twin->set_stall(false);
+  r.run_ms(20);
+  EXPECT_EQ(r.dev->state(), DeviceState::ok);
+  r.dev->write_finger_forces({0.5f, 0.5f, 0.5f, 0.5f, 0.5f});
+  r.run_ms(5);
+  r.twin->unplug();
+  EXPECT_EQ(r.dev->poll(0), IoStatus::disconnected);
+  EXPECT_EQ(r.dev->state(), DeviceState::lost);
+  HandPose p;
+  EXPECT_FALSE(r.dev->read(p));
+  r.run_ms(600);  // reconnect attempts fail while unplugged
+  EXPECT_EQ(r.dev->state(), DeviceState::lost);
+  r.twin->replug();
+  r.run_ms(600);
+  EXPECT_EQ(r.dev->state(), DeviceState::ok);
+  EXPECT_TRUE(r.dev->read(p));
+  EXPECT_EQ(r.twin->forces(), (ForceCommand{500, 500, 500, 500, 500}));  // resent after replug
+}
+
+TEST(OpenGlovesTwin, PermissionDeniedAndSilentPortsAreClearErrors) {
+  ManualClock clock;
+  auto t = std::make_unique<sim::OpenGlovesTwin>(clock, sim::OpenGlovesTwinOptions{});
+  t->set_permission_denied(true);
+  auto d = OpenGlovesDevice::open(std::move(t), clock, {});
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.error().message.find("permission denied"), std::string::npos);
+  sim::OpenGlovesTwinOptions silent;
+  silent.rate_hz = 0;
+  OpenGlovesOptions o;
+  o.handshake_timeout_ns = 50'000'000;
+  auto d2 = OpenGlovesDevice::open(std::make_unique<sim::OpenGlovesTwin>(clock, silent), clock, o);
+  ASSERT_FALSE(d2.ok());
+  EXPECT_NE(d2.error().message.find("no OpenGloves line"), std::string::npos);
+}
+
+// The real termios backend against a pseudo-terminal standing in for the glove.
+class Pty {
+ public:
+  Pty() {
+    master_ = posix_openpt(O_RDWR | O_NOCTTY);
+    if (master_ >= 0 && grantpt(master_) == 0 && unlockpt(master_) == 0) slave_ = ptsname(master_);
+  }
+  ~Pty() { close_master(); }
+  void close_master() {
+    if (master_ >= 0) ::close(master_);
+    master_ = -1;
+  }
+  [[nodiscard]] bool ok() const { return master_ >= 0 && !slave_.empty(); }
+  [[nodiscard]] const std::string& slave() const { return slave_; }
+  void send(const std::string& s) { ASSERT_EQ(::write(master_, s.data(), s.size()), static_cast<ssize_t>(s.size())); }
+  std::string receive(int timeout_ms) {
+    std::string out;
+    pollfd p{master_, POLLIN, 0};
+    while (::poll(&p, 1, timeout_ms) > 0) {
+      char buf[256];
+      const ssize_t n = ::read(master_, buf, sizeof buf);
+      if (n <= 0) break;
+      out.append(buf, static_cast<std::size_t>(n));
+      if (out.find('\n') != std::string::npos) break;
+    }
+    return out;
+  }
+
+ private:
+  int master_ = -1;
+  std::string slave_;
+};
+
+TEST(OpenGlovesPty, TermiosBackendCarriesLinesBothWays) {
+  Pty pty;
+  if (!pty.ok()) GTEST_SKIP() << "no pseudo-terminals here";
+  auto& clock = MonotonicClock::instance();
+  std::thread glove([&] {
+    for (int i = 0; i < 20; ++i) {
+      pty.send("A100B200C300D400E500\n");
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  });
+  OpenGlovesOptions o;
+  o.handshake_timeout_ns = 1'000'000'000;
+  auto dev = open_opengloves(pty.slave(), clock, o);
+  glove.join();
+  ASSERT_TRUE(dev.ok()) << dev.error().message;
+  for (int i = 0; i < 10; ++i) (void)dev.value()->poll(2'000);
+  HandPose p;
+  ASSERT_TRUE(dev.value()->read(p));
+  EXPECT_NEAR(p.flexion[4][0], 500.0f / 1023.0f, 1e-4);
+  dev.value()->write_finger_forces({1.0f, 0.0f, 0.0f, 0.0f, 0.5f});
+  (void)dev.value()->poll(0);
+  EXPECT_EQ(pty.receive(500), "A1000B0C0D0E500\n");
+  pty.close_master();  // the glove goes away: the slave side hangs up
+  IoStatus s = IoStatus::ok;
+  for (int i = 0; i < 5 && s != IoStatus::disconnected; ++i) s = dev.value()->poll(10'000);
+  EXPECT_EQ(s, IoStatus::disconnected);
+  EXPECT_EQ(dev.value()->state(), DeviceState::lost);
+}
+
+TEST(OpenGlovesPty, MissingPortAndBadBaudAreClearErrors) {
+  auto a = open_serial("/dev/tactus-no-such-tty", 115200);
+  ASSERT_FALSE(a.ok());
+  EXPECT_NE(a.error().message.find("no such device"), std::string::npos);
+  auto b = open_serial("/dev/null", 12345);
+  ASSERT_FALSE(b.ok());
+  EXPECT_NE(b.error().message.find("12345"), std::string::npos);
+}
+
+TEST(OpenGlovesTwin, IoThreadPublishesToAnotherThread) {
+  GloveRig r;
+  sim::OpenGlovesTwinOptions o;
+  o.curl01 = [](double) { return std::array<float, 5>{0.5f, 0.5f, 0.5f, 0.5f, 0.5f}; };
+  ASSERT_TRUE(r.open(o).ok());
+  std::atomic<bool> done{false};
+  std::thread time([&] {
+    while (!done) {
+      r.clock.advance_ns(1'000'000);
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+  });
+  r.dev->start();
+  HandPose p;
+  int got = 0;
+  for (int i = 0; i < 2000 && got < 5; ++i) {
+    if (r.dev->read(p)) ++got;
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+  r.dev->stop();
+  done = true;
+  time.join();
+  EXPECT_GE(got, 5);
+  EXPECT_NEAR(p.flexion[3][2], 0.5f, 1e-3);
+}
+
+}  // namespace
+}  // namespace tactus

@@ -8,7 +8,9 @@ tactus_add_library(NAME render SOURCES
   src/camera.cpp
   src/mesh_prep.cpp
   src/shader_gen.cpp
-  src/renderer.cpp)
+  src/renderer.cpp
+  src/reference.cpp
+  src/stereo.cpp)
 target_link_libraries(tactus_render
   PUBLIC tactus::core glm::glm
   PRIVATE PkgConfig::EPOXY PkgConfig::EGL PkgConfig::STB glfw meshoptimizer::meshoptimizer)

@@ -102,16 +102,17 @@ ShaderSource generate_shader(const ShaderKey& k) {
       return src;
     case ShaderPass::flat:
       src.vertex = std::string(kHeader) + kTransforms + eye +
-                   "layout(location = 0) in vec3 a_pos;\n"
-                   "layout(location = 1) in vec3 a_normal;\n"  // the face normal
-                   "layout(location = 2) in vec3 a_centroid;\n"
-                   "out vec3 v_world;\nflat out vec3 v_colour;\n" +
-                   lighting_functions(k) +
+                   "layout(location = 0) in vec3 a_pos;\n" +
+                   (lit(k) ? "layout(location = 1) in vec3 a_normal;\n"  // the face normal
+                             "layout(location = 2) in vec3 a_centroid;\n"
+                           : "") +
+                   "out vec3 v_world;\nflat out vec3 v_colour;\n" + lighting_functions(k) +
                    "void main() {\n"
                    "  vec4 w = u_model * vec4(a_pos, 1.0);\n"
-                   "  v_world = w.xyz;\n"
-                   "  vec3 c = (u_model * vec4(a_centroid, 1.0)).xyz;\n"
-                   "  v_colour = shade(c, normalize(u_normal_mat * a_normal));\n"
+                   "  v_world = w.xyz;\n" +
+                   (lit(k) ? "  vec3 c = (u_model * vec4(a_centroid, 1.0)).xyz;\n"
+                             "  v_colour = shade(c, normalize(u_normal_mat * a_normal));\n"
+                           : "  v_colour = shade(w.xyz, vec3(0.0));\n") +
                    "  gl_Position = u_view_proj * w;\n"
                    "}\n";
       src.fragment = std::string(kHeader) + eye + "in vec3 v_world;\nflat in vec3 v_colour;\nout vec4 o_colour;\n" +
@@ -121,14 +122,14 @@ ShaderSource generate_shader(const ShaderKey& k) {
     case ShaderPass::gouraud:
     case ShaderPass::wire_lines:
       src.vertex = std::string(kHeader) + kTransforms + eye +
-                   "layout(location = 0) in vec3 a_pos;\n"
-                   "layout(location = 1) in vec3 a_normal;\n"
-                   "out vec3 v_world;\nout vec3 v_colour;\n" +
-                   lighting_functions(k) +
+                   "layout(location = 0) in vec3 a_pos;\n" +
+                   (lit(k) ? "layout(location = 1) in vec3 a_normal;\n" : "") +
+                   "out vec3 v_world;\nout vec3 v_colour;\n" + lighting_functions(k) +
                    "void main() {\n"
                    "  vec4 w = u_model * vec4(a_pos, 1.0);\n"
-                   "  v_world = w.xyz;\n"
-                   "  v_colour = shade(w.xyz, normalize(u_normal_mat * a_normal));\n"
+                   "  v_world = w.xyz;\n" +
+                   (lit(k) ? "  v_colour = shade(w.xyz, normalize(u_normal_mat * a_normal));\n"
+                           : "  v_colour = shade(w.xyz, vec3(0.0));\n") +
                    "  gl_Position = u_view_proj * w;\n"
                    "}\n";
       src.fragment = std::string(kHeader) + eye + "in vec3 v_world;\nin vec3 v_colour;\nout vec4 o_colour;\n" +

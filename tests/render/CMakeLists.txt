@@ -1,0 +1,15 @@
+# render: unit tests without GL, and GL tests (label `gl`) on a headless EGL context. CI runs the
+# GL tests on Mesa's llvmpipe; without an EGL display they fail and say why.
+tactus_add_test(NAME render_tests SOURCES
+  reference_test.cpp
+  shader_gen_test.cpp
+  mesh_prep_test.cpp
+  LIBS tactus::render)
+
+tactus_add_test(NAME render_gl_tests SOURCES
+  shading_gl_test.cpp
+  hard_cases_gl_test.cpp
+  wireframe_gl_test.cpp
+  image_gl_test.cpp
+  LIBS tactus::render PkgConfig::STB
+  LABELS gl)

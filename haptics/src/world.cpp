@@ -162,11 +162,9 @@ struct HapticWorld::Impl {
   Vec3 last_device;
   bool have_last_device = false;
   std::array<Vec3, kHistory> force_hist{};
-  std::array<double, kHistory> predicted_hist{};
   std::uint64_t tick_n = 0;
   double energy_j = 0.0;
-  double pending_j = 0.0;
-  std::uint64_t quiet_ticks = 0;
+  Vec3 in_flight_n;  // sum of forces sent whose displacement is not yet observed
 
   template <class T>
   bool sweep_all(const std::vector<Object<T>>& objs, const Vec3& p, const Vec3& d, Hit& hit) const noexcept {
@@ -227,10 +225,8 @@ struct HapticWorld::Impl {
     in_contact = false;
     have_last_device = false;
     force_hist.fill(Vec3{});
-    predicted_hist.fill(0.0);
     energy_j = 0.0;
-    pending_j = 0.0;
-    quiet_ticks = 0;
+    in_flight_n = {};
   }
 
   template <class T>
@@ -326,34 +322,31 @@ struct HapticWorld::Impl {
     in_contact = na > 0;
 
     // Passivity observer: energy into the world = -Σ F·Δx, pairing each observed displacement
-    // with the force that was acting while it happened.
+    // with the force that was acting while it happened (delay + 1 ticks earlier). Forces sent but
+    // not yet observed are "in flight"; their work is predicted with the observed velocity.
     const std::uint64_t delay = static_cast<std::uint64_t>(opts.passivity_delay_ticks);
     if (have_last_device && tick_n >= delay + 1) {
       const std::size_t idx = static_cast<std::size_t>((tick_n - 1 - delay) % kHistory);
       energy_j -= dot(force_hist[idx], g - last_device);
-      pending_j -= predicted_hist[idx];
+      in_flight_n -= force_hist[idx];
     }
-    double predicted = 0.0;
-    if (opts.passivity_controller && na > 0) {
-      const double e = energy_j + pending_j;
+    if (opts.passivity_controller && na > 0 && dt > 0.0) {
+      // Passivity controller: the world may hand back at most the energy it holds. When this
+      // tick's force would deliver more, its component along the velocity is cut (never
+      // reversed, so the controller itself adds no delayed-feedback damping).
+      const double budget = std::max(0.0, energy_j - dot(in_flight_n, v) * dt);
       const double v2 = dot(v, v);
-      if (e < 0.0 && v2 > 1e-12 && dt > 0.0) {
-        const double alpha = std::min(-e / (dt * v2), opts.passivity_max_damping_n_s_per_m);
+      const double deliver = dot(force, v) * dt;
+      if (deliver > budget && v2 > 1e-12) {
+        const double alpha = std::min((deliver - budget) / (dt * v2), opts.passivity_max_damping_n_s_per_m);
         force -= v * alpha;
-        predicted = alpha * v2 * dt;
         out.passivity_damping_n_s_per_m = alpha;
       }
     }
     const std::size_t slot = static_cast<std::size_t>(tick_n % kHistory);
     force_hist[slot] = force;
-    predicted_hist[slot] = predicted;
-    pending_j += predicted;
+    in_flight_n += force;
     ++tick_n;
-    quiet_ticks = (na == 0) ? quiet_ticks + 1 : 0;
-    if (quiet_ticks > delay + 1) {  // nothing in flight: the observer starts afresh on the next contact
-      energy_j = 0.0;
-      pending_j = 0.0;
-    }
     last_device = g;
     have_last_device = true;
 

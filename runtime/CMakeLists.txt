@@ -2,13 +2,17 @@
 # statistics and reports. The `tactus` executable is the CLI over it.
 tactus_add_library(NAME runtime SOURCES
   src/rt_thread.cpp
-  src/periodic_thread.cpp)
-target_link_libraries(tactus_runtime PUBLIC tactus::core
-  $<TARGET_NAME_IF_EXISTS:tactus::haptics> $<TARGET_NAME_IF_EXISTS:tactus::render>
-  $<TARGET_NAME_IF_EXISTS:tactus::drivers> $<TARGET_NAME_IF_EXISTS:tactus::sim>)
+  src/periodic_thread.cpp
+  src/session.cpp
+  src/devices.cpp
+  src/report.cpp
+  src/signals.cpp)
+target_link_libraries(tactus_runtime PUBLIC tactus::core tactus::haptics tactus::render tactus::drivers tactus::sim
+                                              nlohmann_json::nlohmann_json)
 
 add_executable(tactus
   src/main.cpp
+  src/cli_common.cpp
   src/cmd_run.cpp
   src/cmd_latency.cpp
   src/cmd_replay.cpp

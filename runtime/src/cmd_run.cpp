@@ -1,19 +1,72 @@
-// Interim registration until this command lands.
+// tactus run: the main job. A scene (or the built-in demo), devices (simulated by default), the
+// haptic loop on a real-time thread and the render loop, until --duration or Ctrl-C.
 #include <CLI/CLI.hpp>
 
 #include <iostream>
+#include <memory>
 
+#include "cli_common.hpp"
 #include "commands.hpp"
+#include "tactus/core/clock.hpp"
+#include "tactus/runtime/devices.hpp"
+#include "tactus/runtime/report.hpp"
+#include "tactus/runtime/session.hpp"
+#include "tactus/runtime/signals.hpp"
 
 namespace tactus::cli {
 
+namespace {
+int run_command(const SessionFlags& f) {
+  auto fail = [](const std::string& what) {
+    std::cerr << "tactus run: " << what << "\n";
+    return 1;
+  };
+  auto scene = load_scene_or_demo(f);
+  if (!scene) return fail(scene.error().message);
+  auto opts = session_options(f);
+  if (!opts) return fail(opts.error().message);
+  if (!f.out_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(f.out_dir, ec);
+    if (ec) return fail(f.out_dir.string() + ": " + ec.message());
+  }
+  const bool interactive = f.duration_s == 0.0;
+  opts->status_line = [interactive](const std::string& line) {
+    if (interactive) std::cerr << "\r" << line << std::flush;
+  };
+  const auto& stop = runtime::install_stop_signals();
+  Clock& clock = MonotonicClock::instance();
+  auto devices = runtime::open_devices(device_choice(f), clock);
+  if (!devices) return fail(devices.error().message);
+  runtime::SessionDevices sd;
+  sd.force = devices->force.get();
+  sd.mapping = devices->mapping;
+  sd.reconnect = devices->reconnect;
+  auto report = runtime::run_session(*scene, sd, *opts, clock, stop);
+  if (interactive) std::cerr << "\n";
+  if (!report) return fail(report.error().message);
+  const auto j = runtime::session_json(*report);
+  std::cout << "tactus run: " << devices->description << "; " << report->haptic_hz << " Hz haptics ("
+            << report->grant.scheduling << "), " << report->frames << " frames at " << report->render_hz
+            << " Hz (" << report->display << ")";
+  if (report->frame_png) std::cout << "; last frame " << report->frame_png->string();
+  std::cout << "\n";
+  if (!report->grant.notes.empty()) std::cerr << "tactus run: real-time: " << report->grant.notes << "\n";
+  std::filesystem::path json_path = f.json;
+  if (json_path.empty() && !f.out_dir.empty()) json_path = f.out_dir / "run.json";
+  if (!json_path.empty()) {
+    if (auto st = runtime::write_json_file(json_path, j); !st) return fail(st.error().message);
+  }
+  if (!report->render_error.empty()) return fail("render: " + report->render_error);
+  return 0;
+}
+}  // namespace
+
 void add_run_command(CLI::App& app, int& exit_code) {
-  auto* sub = app.add_subcommand("run", "(not built yet)");
-  sub->allow_extras();
-  sub->callback([&exit_code] {
-    std::cerr << "tactus run: this command is not built yet\n";
-    exit_code = 2;
-  });
+  auto flags = std::make_shared<SessionFlags>();
+  auto* sub = app.add_subcommand("run", "Run a scene with the haptic and render loops (default: the demo, simulated devices)");
+  add_session_flags(*sub, *flags, 0.0);
+  sub->callback([flags, &exit_code] { exit_code = run_command(*flags); });
 }
 
 }  // namespace tactus::cli

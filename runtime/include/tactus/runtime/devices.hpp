@@ -1,0 +1,43 @@
+// Opens the devices a session runs with: simulated twins (`--sim`) or real hardware
+// (`--device falcon`), behind the same driver code.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "tactus/core/clock.hpp"
+#include "tactus/core/device.hpp"
+#include "tactus/core/result.hpp"
+#include "tactus/runtime/session.hpp"
+
+namespace tactus::sim {
+class FalconTwin;
+}
+
+namespace tactus::runtime {
+
+struct DeviceChoice {
+  std::string force = "sim";          // "sim" or "falcon"
+  std::filesystem::path firmware;     // Falcon firmware file (real device only)
+  std::int64_t inject_latency_ns = 0; // simulated transport latency
+  int index = 0;                      // which matching device
+};
+
+struct OpenedDevices {
+  std::unique_ptr<ForceDevice> force;
+  sim::FalconTwin* twin = nullptr;    // when simulated: fault injection and ground truth
+  DeviceMapping mapping;
+  std::function<bool()> reconnect;
+  std::string description;
+};
+
+/// The scripted hand of the simulated demo, device frame: descends onto the demo sphere, presses
+/// in and circles around its top, so the loops see contact, friction and release.
+Vec3 demo_hand_target_m(double t_s) noexcept;
+
+[[nodiscard]] Result<OpenedDevices> open_devices(const DeviceChoice& choice, Clock& clock);
+
+}  // namespace tactus::runtime

@@ -1,0 +1,24 @@
+// Machine-readable reports of a session (DESIGN.md's `--json` contract for run and latency).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+
+#include "tactus/core/result.hpp"
+#include "tactus/core/stats.hpp"
+#include "tactus/runtime/session.hpp"
+
+namespace tactus::runtime {
+
+/// {"p50","p90","p99","p999","max","count"} in microseconds.
+nlohmann::json distribution_us(const Histogram& h_ns);
+
+/// The session as JSON: haptic_hz, render_hz, frames, scheduling, and the distributions the run
+/// could measure (absent, never zero, when it could not).
+nlohmann::json session_json(const SessionReport& r);
+
+/// Writes JSON to a file: to a temporary name first, then renamed, so a reader never sees half.
+[[nodiscard]] Status write_json_file(const std::filesystem::path& path, const nlohmann::json& j);
+
+}  // namespace tactus::runtime

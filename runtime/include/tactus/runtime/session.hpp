@@ -1,0 +1,104 @@
+// A session: the haptic loop on a real-time thread and the render loop on its own thread, over one
+// scene, sharing state only through wait-free triple buffers. `tactus run` and `tactus latency` are
+// both sessions; they differ in what they report.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tactus/core/clock.hpp"
+#include "tactus/core/device.hpp"
+#include "tactus/core/result.hpp"
+#include "tactus/core/scene.hpp"
+#include "tactus/core/stats.hpp"
+#include "tactus/runtime/periodic_thread.hpp"
+#include "tactus/runtime/rt_thread.hpp"
+
+namespace tactus::runtime {
+
+/// device frame → world frame: world = offset + device (metres, no rotation or scaling, so forces
+/// carry over unchanged and the device's stiffness limits keep their meaning).
+struct DeviceMapping {
+  Vec3 offset_m;
+};
+
+enum class DisplayMode { automatic, window, headless };
+
+struct SessionOptions {
+  double duration_s = 0.0;          // 0 = until stopped (Ctrl-C / window closed)
+  double haptic_hz = 1000.0;
+  double render_hz = 60.0;
+  std::int64_t spin_ns = 0;         // spin before each haptic deadline
+  RealtimeRequest realtime;
+  DisplayMode display = DisplayMode::automatic;
+  int width = 1280;
+  int height = 720;
+  std::optional<Shading> shading;   // overrides the scene's
+  std::filesystem::path out_dir;    // frame.png is written here when set
+  bool keep_last_frame = true;
+  std::int64_t watchdog_ns = 5'000'000;  // a tick running longer than this gets its force zeroed
+  bool record_ticks = false;        // keep a per-tick record (for --csv / traces)
+  std::function<void(const std::string&)> status_line;  // called ~2×/s with a human status line
+};
+
+/// One haptic tick as recorded for traces (fixed size, preallocated).
+struct TickRecord {
+  std::int64_t t_wake_ns;
+  std::int64_t t_sample_ns;
+  std::int64_t t_force_ns;
+  Vec3 device_m;
+  Vec3 proxy_m;
+  Vec3 force_n;
+  std::uint32_t contacts;
+  DeviceState state;
+};
+
+struct FrameRecord {
+  std::int64_t t_start_ns;
+  std::int64_t t_presented_ns;
+  std::int64_t t_sample_ns;  // sample timestamp of the snapshot shown
+  std::uint64_t snapshot_seq;
+};
+
+struct SessionReport {
+  RealtimeGrant grant;
+  PeriodicStats haptic;
+  double haptic_hz = 0.0;
+  double render_hz = 0.0;
+  std::uint64_t frames = 0;
+  std::uint64_t dropped_frames = 0;   // render deadlines missed
+  std::string display;                // "window", "headless: <EGL description>", or "none: <why>"
+  Histogram frame_time_ns;            // start of frame → presented
+  Histogram motion_to_photon_ns;      // device sample timestamp → frame presented
+  Histogram input_to_force_ns;        // device sample timestamp → force written
+  std::uint64_t limiter_clamped = 0, limiter_nonfinite = 0, limiter_stale = 0, watchdog_trips = 0;
+  std::uint64_t device_lost_ticks = 0;
+  double max_force_n = 0.0;
+  double max_force_limit_n = 0.0;
+  std::vector<TickRecord> ticks;      // when record_ticks
+  std::vector<FrameRecord> frames_log;
+  std::optional<std::filesystem::path> frame_png;
+  std::string render_error;           // when the render loop could not start
+};
+
+/// What drives the session: a force device (real or simulated), optionally a glove.
+struct SessionDevices {
+  ForceDevice* force = nullptr;        // required
+  HandPoseSource* glove = nullptr;     // optional
+  DeviceMapping mapping;
+  /// Called from a supervisor thread when the force device reports lost; may reconnect it.
+  std::function<bool()> reconnect;
+};
+
+/// Runs until options.duration_s elapsed or `stop` is set. Blocking.
+[[nodiscard]] Result<SessionReport> run_session(const Scene& scene, SessionDevices devices,
+                                                const SessionOptions& options, Clock& clock,
+                                                const std::atomic<bool>& stop);
+
+}  // namespace tactus::runtime

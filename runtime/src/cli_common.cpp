@@ -1,0 +1,70 @@
+#include "cli_common.hpp"
+
+#include <cmath>
+
+namespace tactus::cli {
+
+void add_session_flags(CLI::App& sub, SessionFlags& f, double default_duration_s) {
+  f.duration_s = default_duration_s;
+  sub.add_option("--scene", f.scene, "Scene file (JSON); default: the built-in demo")->check(CLI::ExistingFile);
+  sub.add_flag("--sim", f.sim, "Simulated devices (the default when no --device is given)");
+  sub.add_option("--device", f.device, "Force device: falcon or sim")->check(CLI::IsMember({"falcon", "sim"}));
+  sub.add_option("--firmware", f.firmware, "Firmware image for --device falcon")->check(CLI::ExistingFile);
+  sub.add_flag("--headless", f.headless, "Render offscreen (EGL) even when a display exists");
+  sub.add_flag("--window", f.window, "Require a window");
+  sub.add_option("--duration", f.duration_s, "Seconds to run (0 = until Ctrl-C or the window closes)")
+      ->check(CLI::Range(0.0, 86400.0));
+  sub.add_option("--out", f.out_dir, "Directory for the last frame (frame.png) and reports");
+  sub.add_option("--json", f.json, "Write machine-readable results to FILE");
+  sub.add_option("--width", f.width, "Render width in pixels")->check(CLI::Range(16, 8192));
+  sub.add_option("--height", f.height, "Render height in pixels")->check(CLI::Range(16, 8192));
+  sub.add_option("--shading", f.shading, "wireframe, flat, gouraud or phong (overrides the scene)")
+      ->check(CLI::IsMember({"wireframe", "flat", "gouraud", "phong"}));
+  sub.add_option("--haptic-hz", f.haptic_hz, "Haptic loop rate")->check(CLI::Range(100.0, 20000.0));
+  sub.add_option("--render-hz", f.render_hz, "Render rate when headless (a window follows vsync)")
+      ->check(CLI::Range(1.0, 500.0));
+  sub.add_option("--spin-us", f.spin_us, "Busy-wait this many µs before each haptic deadline")
+      ->check(CLI::Range(0.0, 500.0));
+  sub.add_flag("--no-rt", f.no_rt, "Do not request SCHED_FIFO or mlockall");
+  sub.add_option("--priority", f.priority, "SCHED_FIFO priority")->check(CLI::Range(1, 99));
+  sub.add_option("--cpu", f.cpu, "Pin the haptic thread to this CPU")->check(CLI::Range(0, 1023));
+  sub.add_option("--inject-latency", f.inject_latency_ms, "Added transport latency of the simulated device, ms")
+      ->check(CLI::Range(0.0, 100.0));
+}
+
+Result<Scene> load_scene_or_demo(const SessionFlags& f) {
+  if (f.scene.empty()) return demo_scene();
+  return load_scene(f.scene);
+}
+
+Result<runtime::SessionOptions> session_options(const SessionFlags& f) {
+  if (f.headless && f.window) return Error{"--headless and --window exclude each other"};
+  if (f.inject_latency_ms > 0.0 && !f.device.empty() && f.device != "sim")
+    return Error{"--inject-latency applies to the simulated device only"};
+  runtime::SessionOptions o;
+  o.duration_s = f.duration_s;
+  o.haptic_hz = f.haptic_hz;
+  o.render_hz = f.render_hz;
+  o.spin_ns = static_cast<std::int64_t>(std::llround(f.spin_us * 1000.0));
+  o.realtime.fifo = !f.no_rt;
+  o.realtime.lock_memory = !f.no_rt;
+  o.realtime.priority = f.priority;
+  o.realtime.cpu = f.cpu;
+  o.display = f.headless ? runtime::DisplayMode::headless
+                         : (f.window ? runtime::DisplayMode::window : runtime::DisplayMode::automatic);
+  o.width = f.width;
+  o.height = f.height;
+  if (!f.shading.empty()) o.shading = parse_shading(f.shading);
+  o.out_dir = f.out_dir;
+  return o;
+}
+
+runtime::DeviceChoice device_choice(const SessionFlags& f) {
+  runtime::DeviceChoice c;
+  c.force = f.device.empty() ? "sim" : f.device;
+  c.firmware = f.firmware;
+  c.inject_latency_ns = static_cast<std::int64_t>(std::llround(f.inject_latency_ms * 1e6));
+  return c;
+}
+
+}  // namespace tactus::cli

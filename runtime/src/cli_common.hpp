@@ -1,0 +1,47 @@
+// Options shared by the session commands (run, latency).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "tactus/core/result.hpp"
+#include "tactus/core/scene.hpp"
+#include "tactus/runtime/devices.hpp"
+#include "tactus/runtime/session.hpp"
+
+namespace tactus::cli {
+
+struct SessionFlags {
+  std::filesystem::path scene;
+  bool sim = false;
+  std::string device;
+  std::filesystem::path firmware;
+  bool headless = false;
+  bool window = false;
+  double duration_s = 0.0;
+  std::filesystem::path out_dir;
+  std::filesystem::path json;
+  int width = 1280;
+  int height = 720;
+  std::string shading;
+  double haptic_hz = 1000.0;
+  double render_hz = 60.0;
+  double spin_us = 0.0;
+  bool no_rt = false;
+  int priority = 80;
+  int cpu = -1;
+  double inject_latency_ms = 0.0;
+};
+
+void add_session_flags(CLI::App& sub, SessionFlags& f, double default_duration_s);
+
+/// Loads the scene (or the demo) and validates the flags into session options and a device choice.
+[[nodiscard]] Result<Scene> load_scene_or_demo(const SessionFlags& f);
+[[nodiscard]] Result<runtime::SessionOptions> session_options(const SessionFlags& f);
+[[nodiscard]] runtime::DeviceChoice device_choice(const SessionFlags& f);
+
+}  // namespace tactus::cli

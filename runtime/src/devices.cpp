@@ -1,0 +1,58 @@
+#include "tactus/runtime/devices.hpp"
+
+#include <cmath>
+#include <vector>
+
+#include "tactus/drivers/falcon.hpp"
+#include "tactus/sim/falcon_twin.hpp"
+
+namespace tactus::runtime {
+
+Vec3 demo_hand_target_m(double t) noexcept {
+  // Device frame origin maps to world (0, 0.045, 0), just above the demo sphere's top (y = 0.05
+  // world). The hand starts 2 cm above, comes down over 1 s to 5 mm below the surface, then
+  // circles 2 cm off-axis, pressing a few millimetres into the sphere's shoulder.
+  const double descend = std::min(1.0, std::max(0.0, t) / 1.0);
+  const double r = 0.02 * std::min(1.0, std::max(0.0, t - 1.0) / 0.5);
+  const double phase = 1.6 * std::max(0.0, t - 1.0);
+  return {r * std::sin(phase), 0.02 - 0.03 * descend, r * std::cos(phase)};
+}
+
+Result<OpenedDevices> open_devices(const DeviceChoice& choice, Clock& clock) {
+  OpenedDevices out;
+  out.mapping.offset_m = {0.0, 0.045, 0.0};
+  drivers::FalconOptions fo;
+  if (choice.force == "sim") {
+    sim::FalconTwinOptions to;
+    to.hand_target_m = demo_hand_target_m;
+    to.added_latency_ns = choice.inject_latency_ns;
+    to.start_homed = true;  // the scripted hand does not sweep the grip through its range
+    auto twin = std::make_unique<sim::FalconTwin>(clock, to);
+    out.twin = twin.get();
+    // The twin has no real firmware to check: any blob loads (see docs/drivers.md).
+    fo.firmware.assign(1024, 0x5a);
+    auto dev = drivers::FalconDevice::open(std::move(twin), clock, fo);
+    if (!dev) return Error{"simulated Falcon: " + dev.error().message};
+    out.force = std::move(dev).value();
+    out.description = "simulated Novint Falcon (twin, same bytes as the hardware)";
+  } else if (choice.force == "falcon") {
+    if (choice.firmware.empty())
+      return Error{"--device falcon needs --firmware FILE (the Falcon's firmware image)"};
+    auto fw = drivers::load_falcon_firmware(choice.firmware);
+    if (!fw) return Error{fw.error().message};
+    fo.firmware = std::move(fw).value();
+    auto usb = drivers::open_falcon_usb(choice.index);
+    if (!usb) return Error{usb.error().message};
+    auto dev = drivers::FalconDevice::open(std::move(usb).value(), clock, fo);
+    if (!dev) return Error{"Novint Falcon: " + dev.error().message};
+    out.force = std::move(dev).value();
+    out.description = "Novint Falcon (USB)";
+  } else {
+    return Error{"unknown force device '" + choice.force + "' (expected sim or falcon)"};
+  }
+  auto* falcon = dynamic_cast<drivers::FalconDevice*>(out.force.get());
+  out.reconnect = [falcon] { return falcon != nullptr && falcon->reconnect().ok(); };
+  return out;
+}
+
+}  // namespace tactus::runtime

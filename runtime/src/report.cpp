@@ -1,0 +1,66 @@
+#include "tactus/runtime/report.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <system_error>
+
+namespace tactus::runtime {
+
+nlohmann::json distribution_us(const Histogram& h) {
+  const Percentiles p = h.summary(1000.0);
+  return {{"p50", p.p50}, {"p90", p.p90}, {"p99", p.p99}, {"p999", p.p999},
+          {"max", p.max}, {"mean", p.mean}, {"count", p.count}};
+}
+
+nlohmann::json session_json(const SessionReport& r) {
+  nlohmann::json j;
+  j["haptic_hz"] = r.haptic_hz;
+  j["render_hz"] = r.render_hz;
+  j["frames"] = r.frames;
+  j["dropped_frames"] = r.dropped_frames;
+  j["scheduling"] = r.grant.scheduling;
+  j["realtime"] = {{"scheduling", r.grant.scheduling},
+                   {"memory_locked", r.grant.memory_locked},
+                   {"timer_slack_ns", r.grant.timer_slack_ns},
+                   {"pinned_cpu", r.grant.pinned_cpu},
+                   {"affinity", r.grant.affinity},
+                   {"notes", r.grant.notes}};
+  j["haptic_ticks"] = r.haptic.ticks;
+  j["haptic_missed_periods"] = r.haptic.missed;
+  j["haptic_overruns"] = r.haptic.overruns;
+  auto put = [&](const char* key, const Histogram& h) {
+    if (h.count() > 0) j[key] = distribution_us(h);
+  };
+  put("haptic_period_error_us", r.haptic.period_error_ns);
+  put("tick_compute_us", r.haptic.tick_compute_ns);
+  put("input_to_force_us", r.input_to_force_ns);
+  put("motion_to_photon_us", r.motion_to_photon_ns);
+  put("frame_time_us", r.frame_time_ns);
+  j["display"] = r.display;
+  j["limiter"] = {{"clamped", r.limiter_clamped}, {"nonfinite", r.limiter_nonfinite}, {"stale", r.limiter_stale},
+                  {"watchdog_trips", r.watchdog_trips}};
+  j["device_lost_ticks"] = r.device_lost_ticks;
+  j["max_force_n"] = r.max_force_n;
+  j["max_force_limit_n"] = r.max_force_limit_n;
+  if (r.frame_png) j["frame_png"] = r.frame_png->string();
+  if (!r.render_error.empty()) j["render_error"] = r.render_error;
+  return j;
+}
+
+Status write_json_file(const std::filesystem::path& path, const nlohmann::json& j) {
+  std::error_code ec;
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
+  const auto tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    if (!out) return Error{path.string() + ": cannot write"};
+    out << j.dump(2) << "\n";
+    out.flush();
+    if (!out) return Error{path.string() + ": write failed"};
+  }
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) return Error{path.string() + ": " + ec.message()};
+  return Ok{};
+}
+
+}  // namespace tactus::runtime

@@ -1,0 +1,361 @@
+#include "tactus/runtime/session.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <thread>
+
+#include "tactus/core/periodic.hpp"
+#include "tactus/core/snapshot.hpp"
+#include "tactus/core/triple_buffer.hpp"
+#include "tactus/haptics/limiter.hpp"
+#include "tactus/haptics/world.hpp"
+#include "tactus/render/context.hpp"
+#include "tactus/render/image.hpp"
+#include "tactus/render/renderer.hpp"
+
+namespace tactus::runtime {
+namespace {
+
+const char* state_name(DeviceState s) {
+  switch (s) {
+    case DeviceState::ok: return "ok";
+    case DeviceState::stale: return "stale";
+    case DeviceState::lost: return "LOST";
+    case DeviceState::error: return "ERROR";
+  }
+  return "?";
+}
+
+// Everything the haptic tick touches, allocated before the loop starts.
+struct HapticSide {
+  HapticSide(haptics::HapticWorld w, ForceDevice* dev, DeviceMapping map, Clock& c, double dt, std::int64_t watchdog,
+             TripleBuffer<Snapshot>& render_buffer, TripleBuffer<Snapshot>& supervisor_buffer,
+             std::vector<TickRecord>* recs)
+      : world(std::move(w)),
+        limiter(dev->info()),
+        device(dev),
+        mapping(map),
+        clock(c),
+        dt_s(dt),
+        watchdog_ns(watchdog),
+        to_render(render_buffer),
+        to_supervisor(supervisor_buffer),
+        records(recs) {}
+
+  haptics::HapticWorld world;
+  haptics::SafetyLimiter limiter;
+  ForceDevice* device;
+  DeviceMapping mapping;
+  Clock& clock;
+  double dt_s;
+  std::int64_t watchdog_ns;
+  TripleBuffer<Snapshot>& to_render;
+  TripleBuffer<Snapshot>& to_supervisor;
+  std::vector<TickRecord>* records;  // preallocated; never grows inside a tick
+  Histogram input_to_force_ns;
+  DeviceSample sample;
+  std::uint64_t last_sample_seq = ~std::uint64_t{0};
+  std::uint64_t watchdog_trips = 0;
+  std::uint64_t lost_ticks = 0;
+  double max_force_n = 0.0;
+  bool was_ok = false;
+
+  void tick(std::int64_t wake_ns, std::uint64_t index) noexcept {
+    const bool fresh = device->read(sample);
+    const DeviceState state = device->state();
+    const Vec3 device_world = mapping.offset_m + sample.position_m;
+    const bool usable = sample.valid && state == DeviceState::ok;
+    haptics::TickOutput out{};
+    if (usable) {
+      if (!was_ok) world.reset(device_world);
+      out = world.tick(device_world, sample.velocity_m_per_s, dt_s);
+    } else {
+      out.proxy_m = device_world;
+      ++lost_ticks;
+    }
+    was_ok = usable;
+    Vec3 force = limiter.apply(usable ? out.force_n : Vec3{}, wake_ns, sample);
+    // Watchdog: a tick that has already run past its budget sends zero force rather than a force
+    // computed for a position that is no longer where the hand is.
+    if (clock.now_ns() - wake_ns > watchdog_ns) {
+      force = Vec3{};
+      ++watchdog_trips;
+    }
+    if (state == DeviceState::ok) device->write_force(force);
+    const std::int64_t t_force = clock.now_ns();
+    if (fresh && sample.seq != last_sample_seq) {
+      input_to_force_ns.record(t_force - sample.t_ns);
+      last_sample_seq = sample.seq;
+    }
+    max_force_n = std::max(max_force_n, norm(force));
+
+    Snapshot& snap = to_render.back();
+    snap.seq = index + 1;
+    snap.t_sample_ns = sample.t_ns;
+    snap.t_force_ns = t_force;
+    snap.device_position_m = device_world;
+    snap.proxy_position_m = out.proxy_m;
+    snap.force_n = force;
+    snap.contacts = out.contacts;
+    snap.device_state = state;
+    snap.limiter_flags = limiter.last_flags();
+    snap.t_publish_ns = clock.now_ns();
+    to_supervisor.back() = snap;
+    to_render.publish();
+    to_supervisor.publish();
+    if (records && records->size() < records->capacity()) {
+      records->push_back(TickRecord{wake_ns, sample.t_ns, t_force, device_world, out.proxy_m, force, out.contacts, state});
+    }
+  }
+};
+
+struct RenderShared {
+  std::atomic<bool> stop{false};
+  std::atomic<bool> window_closed{false};
+  std::atomic<bool> ready{false};
+  std::atomic<std::uint64_t> frames{0};
+};
+
+struct RenderResult {
+  std::uint64_t frames = 0;
+  std::uint64_t dropped = 0;
+  double hz = 0.0;
+  std::string display;
+  std::string error;
+  Histogram frame_time_ns, motion_to_photon_ns;
+  std::vector<FrameRecord> log;
+  std::optional<std::filesystem::path> png;
+};
+
+render::Overlay overlay_from(const Snapshot& snap, double proxy_radius_m) {
+  render::Overlay o;
+  o.show_proxy = snap.seq > 0;
+  o.proxy_m = snap.proxy_position_m;
+  o.proxy_radius_m = std::max(proxy_radius_m, 0.002);
+  o.show_device = snap.seq > 0;
+  o.device_m = snap.device_position_m;
+  o.device_lost = snap.device_state != DeviceState::ok;
+  return o;
+}
+
+void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, TripleBuffer<Snapshot>& from_haptics,
+                 TripleBuffer<HandPose>* glove, double proxy_radius_m, RenderShared& shared, RenderResult& res) {
+  const bool want_window = opt.display == DisplayMode::window ||
+                           (opt.display == DisplayMode::automatic && render::Window::display_available());
+  std::optional<render::Window> window;
+  std::optional<render::HeadlessContext> headless;
+  if (want_window) {
+    auto w = render::Window::create(opt.width, opt.height, "Tactus", true);
+    if (w) {
+      window.emplace(std::move(w).value());
+      res.display = "window";
+    } else if (opt.display == DisplayMode::window) {
+      res.error = w.error().message;
+    }
+  }
+  if (!window && res.error.empty()) {
+    auto h = render::HeadlessContext::create(opt.width, opt.height);
+    if (h) {
+      headless.emplace(std::move(h).value());
+      res.display = "headless: " + headless->description();
+    } else {
+      res.error = h.error().message;
+    }
+  }
+  std::optional<render::SceneRenderer> renderer;
+  if (res.error.empty()) {
+    render::RendererOptions ro;
+    ro.shading = opt.shading.value_or(scene.shading);
+    auto r = render::SceneRenderer::create(scene, ro);
+    if (r) {
+      renderer.emplace(std::move(r).value());
+    } else {
+      res.error = r.error().message;
+    }
+  }
+  shared.ready.store(true, std::memory_order_release);
+  if (!res.error.empty()) return;
+
+  Camera camera = scene.camera;
+  const auto period_ns = static_cast<std::int64_t>(1e9 / opt.render_hz);
+  PeriodicSchedule schedule(clock.now_ns(), period_ns);
+  const std::size_t max_log = opt.record_ticks ? static_cast<std::size_t>(opt.duration_s * opt.render_hz * 1.5 + 64) : 0;
+  res.log.reserve(max_log);
+  std::int64_t first = -1, last = -1;
+  HandPose hand;
+  render::Overlay overlay;
+  auto draw_frame = [&](const Snapshot& snap, int w, int h) {
+    overlay = overlay_from(snap, proxy_radius_m);
+    if (glove) {
+      hand = glove->read();
+      overlay.show_hand = hand.valid;
+      overlay.hand = hand;
+      overlay.hand_m = snap.device_position_m + Vec3{0.0, 0.03, 0.0};
+    }
+    renderer->draw(camera, w, h, overlay);
+  };
+  while (!shared.stop.load(std::memory_order_acquire)) {
+    if (window) {
+      window->poll_events();
+      if (window->should_close()) {
+        shared.window_closed.store(true, std::memory_order_release);
+        break;
+      }
+      window->update_camera(camera, 1.0 / opt.render_hz);
+      if (auto s = window->shading_override()) renderer->set_shading(*s);
+    } else {
+      clock.sleep_until_ns(schedule.deadline_ns());
+      const std::int64_t skipped = schedule.on_wake(clock.now_ns());
+      res.dropped += static_cast<std::uint64_t>(skipped);
+    }
+    const std::int64_t t0 = clock.now_ns();
+    const Snapshot& snap = from_haptics.read();
+    if (window) {
+      window->bind();
+      draw_frame(snap, window->width(), window->height());
+      window->swap_buffers();
+    } else {
+      headless->bind();
+      draw_frame(snap, opt.width, opt.height);
+    }
+    if (headless) headless->finish();
+    const std::int64_t t1 = clock.now_ns();
+    if (!window) schedule.on_tick_done(t1);
+    res.frame_time_ns.record(t1 - t0);
+    if (snap.seq > 0) res.motion_to_photon_ns.record(t1 - snap.t_sample_ns);
+    if (res.log.size() < max_log) res.log.push_back(FrameRecord{t0, t1, snap.t_sample_ns, snap.seq});
+    if (first < 0) first = t1;
+    last = t1;
+    ++res.frames;
+    shared.frames.store(res.frames, std::memory_order_relaxed);
+  }
+  res.hz = (res.frames > 1 && last > first) ? static_cast<double>(res.frames - 1) * 1e9 / static_cast<double>(last - first) : 0.0;
+  if (opt.keep_last_frame && !opt.out_dir.empty()) {
+    const int w = window ? window->width() : opt.width;
+    const int h = window ? window->height() : opt.height;
+    if (window) window->bind(); else headless->bind();
+    draw_frame(from_haptics.read(), w, h);
+    const render::Image img = render::read_framebuffer(w, h);
+    const auto path = opt.out_dir / "frame.png";
+    if (auto st = render::write_png(path, img); st) {
+      res.png = path;
+    } else {
+      res.error = st.error().message;
+    }
+  }
+}
+
+}  // namespace
+
+Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, const SessionOptions& opt, Clock& clock,
+                                  const std::atomic<bool>& stop) {
+  if (devices.force == nullptr) return Error{"no force device"};
+  if (!(opt.haptic_hz >= 100.0 && opt.haptic_hz <= 20000.0)) return Error{"haptic rate must be in [100, 20000] Hz"};
+  if (!(opt.render_hz >= 1.0 && opt.render_hz <= 500.0)) return Error{"render rate must be in [1, 500] Hz"};
+
+  haptics::WorldOptions wo;
+  wo.device = devices.force->info();
+  wo.rate_hz = opt.haptic_hz;
+  auto world = haptics::HapticWorld::build(scene, wo);
+  if (!world) return Error{"haptic world: " + world.error().message};
+
+  TripleBuffer<Snapshot> to_render, to_supervisor;
+  SessionReport report;
+  if (opt.record_ticks) report.ticks.reserve(static_cast<std::size_t>(opt.duration_s * opt.haptic_hz * 1.2) + 1024);
+  HapticSide hs(std::move(world).value(), devices.force, devices.mapping, clock, 1.0 / opt.haptic_hz, opt.watchdog_ns,
+                to_render, to_supervisor, opt.record_ticks ? &report.ticks : nullptr);
+  const double proxy_radius = hs.world.proxy_radius_m();
+
+  // Glove: read on its own I/O thread, published through its own triple buffer.
+  TripleBuffer<HandPose> glove_buffer;
+  std::atomic<bool> glove_stop{false};
+  std::thread glove_thread;
+  if (devices.glove) {
+    glove_thread = std::thread([&] {
+      HandPose pose;
+      while (!glove_stop.load(std::memory_order_acquire)) {
+        if (devices.glove->read(pose)) glove_buffer.write(pose);
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+    });
+  }
+
+  RenderShared shared;
+  RenderResult rres;
+  std::thread render_thread([&] {
+    render_loop(scene, opt, clock, to_render, devices.glove ? &glove_buffer : nullptr, proxy_radius, shared, rres);
+  });
+  while (!shared.ready.load(std::memory_order_acquire)) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+
+  PeriodicConfig pc;
+  pc.period_ns = static_cast<std::int64_t>(std::llround(1e9 / opt.haptic_hz));
+  pc.spin_ns = opt.spin_ns;
+  pc.realtime = opt.realtime;
+  PeriodicThread haptic_thread(clock, pc);
+  haptic_thread.start([&hs](std::int64_t now, std::uint64_t i) { hs.tick(now, i); });
+
+  const std::int64_t t_start = clock.now_ns();
+  const auto end_ns = opt.duration_s > 0 ? t_start + static_cast<std::int64_t>(opt.duration_s * 1e9) : INT64_MAX;
+  std::int64_t next_status = t_start + 500'000'000;
+  std::uint64_t last_seq = 0, last_frames = 0;
+  std::int64_t last_status_t = t_start;
+  std::int64_t next_reconnect = 0;
+  while (!stop.load(std::memory_order_acquire) && clock.now_ns() < end_ns &&
+         !shared.window_closed.load(std::memory_order_acquire)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    const Snapshot& s = to_supervisor.read();
+    const std::int64_t now = clock.now_ns();
+    if ((s.device_state == DeviceState::lost || s.device_state == DeviceState::error) && devices.reconnect &&
+        now >= next_reconnect) {
+      devices.reconnect();
+      next_reconnect = now + 200'000'000;
+    }
+    if (opt.status_line && now >= next_status) {
+      const std::uint64_t frames = shared.frames.load(std::memory_order_relaxed);
+      const double dt = static_cast<double>(now - last_status_t) / 1e9;
+      char line[256];
+      std::snprintf(line, sizeof line, "haptic %6.1f Hz | render %5.1f Hz | force %5.2f N | contacts %u | device %s",
+                    static_cast<double>(s.seq - last_seq) / dt, static_cast<double>(frames - last_frames) / dt,
+                    norm(s.force_n), s.contacts, state_name(s.device_state));
+      opt.status_line(line);
+      last_seq = s.seq;
+      last_frames = frames;
+      last_status_t = now;
+      next_status = now + 500'000'000;
+    }
+  }
+  haptic_thread.stop();
+  // Leave the device with zero force.
+  if (devices.force->state() == DeviceState::ok) devices.force->write_force(Vec3{});
+  shared.stop.store(true, std::memory_order_release);
+  render_thread.join();
+  glove_stop.store(true, std::memory_order_release);
+  if (glove_thread.joinable()) glove_thread.join();
+
+  report.grant = haptic_thread.grant();
+  report.haptic = haptic_thread.stats();
+  report.haptic_hz = report.haptic.achieved_hz;
+  report.render_hz = rres.hz;
+  report.frames = rres.frames;
+  report.dropped_frames = rres.dropped;
+  report.display = rres.display;
+  report.frame_time_ns = rres.frame_time_ns;
+  report.motion_to_photon_ns = rres.motion_to_photon_ns;
+  report.input_to_force_ns = hs.input_to_force_ns;
+  report.limiter_clamped = hs.limiter.clamp_count();
+  report.limiter_nonfinite = hs.limiter.nonfinite_count();
+  report.limiter_stale = hs.limiter.stale_count();
+  report.watchdog_trips = hs.watchdog_trips;
+  report.device_lost_ticks = hs.lost_ticks;
+  report.max_force_n = hs.max_force_n;
+  report.max_force_limit_n = devices.force->info().max_force_n;
+  report.frames_log = std::move(rres.log);
+  report.frame_png = rres.png;
+  report.render_error = rres.error;
+  return report;
+}
+
+}  // namespace tactus::runtime

@@ -9,7 +9,10 @@ tactus_add_library(NAME drivers SOURCES
   src/usb_libusb.cpp
   src/serial_termios.cpp
   src/opengloves_protocol.cpp
-  src/opengloves.cpp)
+  src/opengloves.cpp
+  src/evdev_codec.cpp
+  src/evdev_libevdev.cpp
+  src/evdev_devices.cpp)
 target_include_directories(tactus_drivers PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tactus_drivers
   PUBLIC tactus::core

@@ -12,7 +12,8 @@ tactus_add_library(NAME drivers SOURCES
   src/opengloves.cpp
   src/evdev_codec.cpp
   src/evdev_libevdev.cpp
-  src/evdev_devices.cpp)
+  src/evdev_devices.cpp
+  src/prober.cpp)
 target_include_directories(tactus_drivers PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tactus_drivers
   PUBLIC tactus::core

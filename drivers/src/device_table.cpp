@@ -10,10 +10,10 @@ constexpr std::array kDevices{
     SupportedDevice{{0x0403, 0xCB48}, 0, NodeKind::usb, "falcon", "Novint Falcon", false},
     SupportedDevice{{0x1A86, 0x7523}, -1, NodeKind::serial, "opengloves", "OpenGloves/LucidGloves (CH340)", true},
     SupportedDevice{{0x1A86, 0x7524}, -1, NodeKind::serial, "opengloves", "OpenGloves/LucidGloves (CH340)", true},
-    SupportedDevice{{0x5D70, 0x0000}, -1, NodeKind::hidraw, "5dt", "5DT Data Glove Ultra 14, right", false},
-    SupportedDevice{{0x5D70, 0x0001}, -1, NodeKind::hidraw, "5dt", "5DT Data Glove Ultra 14, left", false},
-    SupportedDevice{{0x5D70, 0x0010}, -1, NodeKind::hidraw, "5dt", "5DT Data Glove Ultra 5, right", false},
-    SupportedDevice{{0x5D70, 0x0011}, -1, NodeKind::hidraw, "5dt", "5DT Data Glove Ultra 5, left", false},
+    SupportedDevice{{0x5D70, 0x0000}, -1, NodeKind::hidraw, "5dt", "5DT Data Glove 14 Ultra (right)", false},
+    SupportedDevice{{0x5D70, 0x0001}, -1, NodeKind::hidraw, "5dt", "5DT Data Glove 14 Ultra (left)", false},
+    SupportedDevice{{0x5D70, 0x0010}, -1, NodeKind::hidraw, "5dt", "5DT Data Glove 5 Ultra (right)", false},
+    SupportedDevice{{0x5D70, 0x0011}, -1, NodeKind::hidraw, "5dt", "5DT Data Glove 5 Ultra (left)", false},
 };
 
 }  // namespace

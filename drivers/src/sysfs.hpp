@@ -40,11 +40,12 @@ inline std::optional<UsbId> usb_id_at(const std::filesystem::path& usb_dir) {
 }
 
 /// USB id of the device behind a /dev node of class `cls` ("tty", "hidraw", "input").
-inline std::optional<UsbId> usb_id_of_dev_node(const std::string& cls, const std::filesystem::path& dev_node) {
+inline std::optional<UsbId> usb_id_of_dev_node(const std::string& cls, const std::filesystem::path& dev_node,
+                                               const std::filesystem::path& sys_root = "/sys") {
   std::error_code ec;
   const auto real = std::filesystem::canonical(dev_node, ec);
   if (ec) return std::nullopt;
-  const auto dir = usb_device_dir(std::filesystem::path("/sys/class") / cls / real.filename() / "device");
+  const auto dir = usb_device_dir(sys_root / "class" / cls / real.filename() / "device");
   if (!dir) return std::nullopt;
   return usb_id_at(*dir);
 }

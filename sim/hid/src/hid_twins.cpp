@@ -62,7 +62,7 @@ std::shared_ptr<SimHidDevice> make_fivedt_twin(Clock& clock, FiveDtTwinOptions o
 }
 
 namespace {
-constexpr std::array<std::uint8_t, 63> kGenericDescriptor = {
+constexpr std::array<std::uint8_t, 60> kGenericDescriptor = {
     0x05, 0x01,        // Usage Page (Generic Desktop)
     0x09, 0x04,        // Usage (Joystick)
     0xA1, 0x01,        // Collection (Application)

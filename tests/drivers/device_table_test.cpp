@@ -1,0 +1,105 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "tactus/drivers/device_table.hpp"
+
+namespace tactus::drivers {
+namespace {
+
+std::string rules_text() {
+  std::ifstream in(std::string(TACTUS_SOURCE_DIR) + "/udev/70-tactus.rules");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(DeviceTable, HasTheDevicesTheDriversTake) {
+  EXPECT_EQ(find_supported({0x0403, 0xCB48})->driver, "falcon");
+  EXPECT_EQ(find_supported({0x1A86, 0x7523})->driver, "opengloves");
+  EXPECT_EQ(find_supported({0x1A86, 0x7524})->driver, "opengloves");
+  for (std::uint16_t pid : {0x0000, 0x0001, 0x0010, 0x0011}) {
+    const auto d = find_supported({0x5D70, pid});
+    ASSERT_TRUE(d) << pid;
+    EXPECT_EQ(d->driver, "5dt");
+    EXPECT_EQ(d->node, NodeKind::hidraw);
+    EXPECT_EQ(d->name.find("left") != std::string_view::npos, (pid & 0x0001) != 0);
+    EXPECT_EQ(d->name.find("Glove 5 ") != std::string_view::npos, (pid & 0x0010) != 0);
+  }
+  EXPECT_FALSE(find_supported({0x5D70, 0x0002}));
+  EXPECT_FALSE(find_supported({0x0403, 0x6001}));  // a plain FTDI serial cable is not a Falcon
+  EXPECT_FALSE(find_supported({0x0403, 0xCB48}, 1));  // the Falcon's driver claims interface 0
+}
+
+TEST(DeviceTable, UdevRuleLinesForEachNodeKind) {
+  EXPECT_EQ(udev_rule_for({0x0403, 0xCB48}),
+            "SUBSYSTEM==\"usb\", ENV{DEVTYPE}==\"usb_device\", ATTRS{idVendor}==\"0403\", "
+            "ATTRS{idProduct}==\"cb48\", TAG+=\"uaccess\"");
+  const std::string serial = udev_rule_for({0x1A86, 0x7523});
+  EXPECT_NE(serial.find("SUBSYSTEM==\"tty\""), std::string::npos);
+  EXPECT_NE(serial.find("ENV{ID_MM_DEVICE_IGNORE}=\"1\""), std::string::npos);
+  EXPECT_NE(udev_rule_for({0x5D70, 0x0011}).find("KERNEL==\"hidraw*\""), std::string::npos);
+}
+
+TEST(UdevRules, EveryTableEntryHasItsRules) {
+  const std::string rules = rules_text();
+  ASSERT_FALSE(rules.empty()) << "udev/70-tactus.rules is missing";
+  for (const SupportedDevice& d : supported_devices()) {
+    std::istringstream lines(udev_rule_for(d.id));
+    std::string line;
+    int n = 0;
+    while (std::getline(lines, line)) {
+      ++n;
+      EXPECT_NE(rules.find(line + "\n"), std::string::npos) << d.name << ": missing rule\n" << line;
+    }
+    EXPECT_GE(n, d.node == NodeKind::usb ? 1 : 2) << d.name;
+  }
+}
+
+TEST(UdevRules, NoWorldWritableNodesAndNoStrayIds) {
+  const std::string rules = rules_text();
+  std::string code;  // the rules without comment lines
+  {
+    std::istringstream in(rules);
+    for (std::string l; std::getline(in, l);)
+      if (l.empty() || l[0] != '#') code += l + "\n";
+  }
+  EXPECT_EQ(code.find("MODE="), std::string::npos);
+  EXPECT_EQ(code.find("0666"), std::string::npos);
+  EXPECT_EQ(code.find("GROUP="), std::string::npos);
+  const std::regex id_re(R"re(ATTRS\{idVendor\}=="([0-9a-f]{4})", ATTRS\{idProduct\}=="([0-9a-f]{4})")re");
+  int rules_with_ids = 0;
+  for (auto it = std::sregex_iterator(rules.begin(), rules.end(), id_re); it != std::sregex_iterator(); ++it) {
+    const UsbId id{static_cast<std::uint16_t>(std::stoul((*it)[1], nullptr, 16)),
+                   static_cast<std::uint16_t>(std::stoul((*it)[2], nullptr, 16))};
+    EXPECT_TRUE(find_supported(id)) << "rule for an unsupported device " << (*it)[0];
+    ++rules_with_ids;
+  }
+  EXPECT_EQ(rules_with_ids, 1 + 2 * 2 + 4 * 2);
+  // Every line that grants access does it by uaccess.
+  std::istringstream lines(rules);
+  std::string line;
+  while (std::getline(lines, line))
+    if (line.find("idVendor") != std::string::npos) {
+      EXPECT_NE(line.find("TAG+=\"uaccess\""), std::string::npos) << line;
+    }
+}
+
+TEST(UdevRules, InstalledFileSortsBeforeSeatLate) {
+  // uaccess is applied by 73-seat-late.rules: the installed file's number must be below 73.
+  std::ifstream in(std::string(TACTUS_SOURCE_DIR) + "/udev/CMakeLists.txt");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string cm = ss.str();
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(cm, m, std::regex(R"((\d+)-tactus\.rules)")));
+  EXPECT_LT(std::stoi(m[1]), 73);
+  EXPECT_NE(cm.find("udev/rules.d"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace tactus::drivers

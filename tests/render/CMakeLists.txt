@@ -11,5 +11,6 @@ tactus_add_test(NAME render_gl_tests SOURCES
   hard_cases_gl_test.cpp
   wireframe_gl_test.cpp
   image_gl_test.cpp
+  offscreen_gl_test.cpp
   LIBS tactus::render PkgConfig::STB
   LABELS gl)

@@ -3,12 +3,40 @@
 #include <epoxy/egl.h>
 #include <epoxy/gl.h>
 
+#include <map>
+#include <mutex>
 #include <string>
 #include <vector>
 
 #include "tactus/render/context.hpp"
 
 namespace tactus::render {
+
+namespace {
+
+// EGL displays are per process: the same platform and native display give the same EGLDisplay, and
+// eglTerminate on it would pull the rug from every other context on it. Count the users.
+std::mutex g_display_mutex;
+std::map<EGLDisplay, int> g_display_users;
+
+bool display_acquire(EGLDisplay dpy, EGLint& major, EGLint& minor) {
+  std::lock_guard lock(g_display_mutex);
+  if (eglInitialize(dpy, &major, &minor) != EGL_TRUE) return false;
+  ++g_display_users[dpy];
+  return true;
+}
+
+void display_release(EGLDisplay dpy) {
+  std::lock_guard lock(g_display_mutex);
+  auto it = g_display_users.find(dpy);
+  if (it == g_display_users.end()) return;
+  if (--it->second == 0) {
+    g_display_users.erase(it);
+    eglTerminate(dpy);
+  }
+}
+
+}  // namespace
 
 struct HeadlessContext::Impl {
   EGLDisplay display = EGL_NO_DISPLAY;
@@ -22,13 +50,17 @@ struct HeadlessContext::Impl {
   ~Impl() {
     if (display == EGL_NO_DISPLAY) return;
     if (context != EGL_NO_CONTEXT) {
-      // GL objects must go while the context is current.
+      // GL objects must go while the context is current; whatever was current before comes back.
+      const EGLDisplay prev_display = eglGetCurrentDisplay();
+      const EGLContext prev_context = eglGetCurrentContext();
       eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context);
       target = RenderTarget{};
       eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
       eglDestroyContext(display, context);
+      if (prev_context != EGL_NO_CONTEXT && prev_context != context)
+        eglMakeCurrent(prev_display, EGL_NO_SURFACE, EGL_NO_SURFACE, prev_context);
     }
-    eglTerminate(display);
+    display_release(display);
   }
 };
 
@@ -69,19 +101,19 @@ bool try_display(EGLDisplay dpy, const std::string& platform, HeadlessContext::I
     return false;
   }
   EGLint major = 0, minor = 0;
-  if (eglInitialize(dpy, &major, &minor) != EGL_TRUE) {
+  if (!display_acquire(dpy, major, minor)) {
     why += platform + ": eglInitialize failed (" + egl_error_text() + "); ";
     return false;
   }
   const char* exts = eglQueryString(dpy, EGL_EXTENSIONS);
   if (!has_extension(exts, "EGL_KHR_surfaceless_context") && !(major > 1 || minor >= 5)) {
     why += platform + ": no EGL_KHR_surfaceless_context; ";
-    eglTerminate(dpy);
+    display_release(dpy);
     return false;
   }
   if (eglBindAPI(EGL_OPENGL_API) != EGL_TRUE) {
     why += platform + ": desktop OpenGL not offered (" + egl_error_text() + "); ";
-    eglTerminate(dpy);
+    display_release(dpy);
     return false;
   }
   const EGLint config_attribs[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};
@@ -91,7 +123,7 @@ bool try_display(EGLDisplay dpy, const std::string& platform, HeadlessContext::I
   if (eglChooseConfig(dpy, config_attribs, &config, 1, &n) != EGL_TRUE || n < 1) {
     if (!no_config_ctx) {
       why += platform + ": no OpenGL-renderable config; ";
-      eglTerminate(dpy);
+      display_release(dpy);
       return false;
     }
     config = nullptr;  // EGL_NO_CONFIG_KHR
@@ -101,13 +133,13 @@ bool try_display(EGLDisplay dpy, const std::string& platform, HeadlessContext::I
   EGLContext ctx = eglCreateContext(dpy, config, EGL_NO_CONTEXT, ctx_attribs);
   if (ctx == EGL_NO_CONTEXT) {
     why += platform + ": cannot create an OpenGL 3.3 core context (" + egl_error_text() + "); ";
-    eglTerminate(dpy);
+    display_release(dpy);
     return false;
   }
   if (eglMakeCurrent(dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, ctx) != EGL_TRUE) {
     why += platform + ": eglMakeCurrent failed (" + egl_error_text() + "); ";
     eglDestroyContext(dpy, ctx);
-    eglTerminate(dpy);
+    display_release(dpy);
     return false;
   }
   impl.display = dpy;

@@ -11,7 +11,8 @@ tactus_add_library(NAME render SOURCES
   src/renderer.cpp
   src/reference.cpp
   src/stereo.cpp
-  src/offscreen.cpp)
+  src/offscreen.cpp
+  src/adaptive.cpp)
 target_link_libraries(tactus_render
   PUBLIC tactus::core glm::glm
   PRIVATE PkgConfig::EPOXY PkgConfig::EGL PkgConfig::STB glfw meshoptimizer::meshoptimizer)

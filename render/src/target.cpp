@@ -72,6 +72,14 @@ Result<RenderTarget> RenderTarget::create(int width, int height) {
   return t;
 }
 
+void RenderTarget::blit_to(std::uint32_t dst_fbo, int dst_width, int dst_height) const noexcept {
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo_.get());
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, dst_fbo);
+  glBlitFramebuffer(0, 0, width_, height_, 0, 0, dst_width, dst_height, GL_COLOR_BUFFER_BIT,
+                    width_ == dst_width && height_ == dst_height ? GL_NEAREST : GL_LINEAR);
+  glBindFramebuffer(GL_FRAMEBUFFER, dst_fbo);
+}
+
 void RenderTarget::bind() noexcept {
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_.get());
   glViewport(0, 0, width_, height_);

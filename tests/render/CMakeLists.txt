@@ -4,6 +4,7 @@ tactus_add_test(NAME render_tests SOURCES
   reference_test.cpp
   shader_gen_test.cpp
   mesh_prep_test.cpp
+  adaptive_test.cpp
   LIBS tactus::render)
 
 tactus_add_test(NAME render_gl_tests SOURCES
@@ -12,5 +13,6 @@ tactus_add_test(NAME render_gl_tests SOURCES
   wireframe_gl_test.cpp
   image_gl_test.cpp
   offscreen_gl_test.cpp
+  lod_gl_test.cpp
   LIBS tactus::render PkgConfig::STB
   LABELS gl)

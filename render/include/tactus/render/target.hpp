@@ -64,6 +64,9 @@ class RenderTarget {
   [[nodiscard]] int width() const noexcept { return width_; }
   [[nodiscard]] int height() const noexcept { return height_; }
   [[nodiscard]] std::uint32_t framebuffer() const noexcept { return fbo_.get(); }
+  /// Copies (and scales, linear filter) the colour into framebuffer `dst_fbo` (0: the window)
+  /// covering dst_width × dst_height: how a frame rendered at a reduced resolution is presented.
+  void blit_to(std::uint32_t dst_fbo, int dst_width, int dst_height) const noexcept;
 
  private:
   GlName fbo_, colour_, depth_;

@@ -52,7 +52,7 @@ std::vector<std::vector<std::uint8_t>> fuzz_seeds() {
     for (int i = 0; i < 16; ++i) in.push_back(static_cast<std::uint8_t>(i * 37));
     return in;
   };
-  const auto five = report_descriptor();
+  const auto five = fivedt::report_descriptor();
   return {
       // boot mouse
       with_split({0x05, 0x01, 0x09, 0x02, 0xA1, 0x01, 0x09, 0x01, 0xA1, 0x00, 0x05, 0x09, 0x19, 0x01, 0x29, 0x03,

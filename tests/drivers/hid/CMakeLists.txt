@@ -1,7 +1,22 @@
 # HID tests: descriptor parser (golden descriptors, malformed ones), 5DT codec (golden bytes),
 # drivers against their twins end to end (faults included), hid-recorder captures (one test per
-# capture file), and the fuzz runners for a bounded number of inputs.
+# capture file), the fuzz runners for a bounded number of inputs, and `tactus hid describe`.
 tactus_add_test(NAME tactus_hid_tests
-  SOURCES hid_descriptor_test.cpp
-  LIBS tactus::drivers tactus::sim
-  LABELS drivers hid)
+  SOURCES hid_descriptor_test.cpp fivedt_test.cpp hid_glove_twin_test.cpp hid_recorder_test.cpp
+          hid_generic_glove_test.cpp alloc_counter.cpp
+  LIBS tactus::drivers tactus::sim nlohmann_json::nlohmann_json
+  LABELS hid)
+
+# Fuzz runners: 10^5 mutated inputs each (about a second each in a release build).
+foreach(name hid_descriptor fivedt hid_recording)
+  add_test(NAME fuzz_${name} COMMAND fuzz_${name}_run --runs 100000)
+  set_tests_properties(fuzz_${name} PROPERTIES LABELS "drivers;hid;fuzz" TIMEOUT 120)
+endforeach()
+
+# The CLI contract: tactus hid describe prints the golden JSON; a bad file is one line and non-zero.
+if(TARGET tactus)
+  add_test(NAME tactus_hid_describe_golden
+    COMMAND ${CMAKE_COMMAND} -DTACTUS=$<TARGET_FILE:tactus> -DDATA=${PROJECT_SOURCE_DIR}/tests/data/hid
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/hid_describe_cli.cmake)
+  set_tests_properties(tactus_hid_describe_golden PROPERTIES LABELS "drivers;hid;cli")
+endif()

@@ -61,7 +61,9 @@ TEST(FiveDtTwin, StreamsPosesThatFollowTheScript) {
     for (int f = 0; f < 5; ++f) {
       EXPECT_NEAR(p.flexion[static_cast<std::size_t>(f)][0], want[static_cast<std::size_t>(3 * f)], 2e-3);
       EXPECT_NEAR(p.flexion[static_cast<std::size_t>(f)][1], want[static_cast<std::size_t>(3 * f + 1)], 2e-3);
-      if (f < 4) EXPECT_NEAR(p.splay[static_cast<std::size_t>(f)], 2 * want[static_cast<std::size_t>(3 * f + 2)] - 1, 4e-3);
+      if (f < 4) {
+        EXPECT_NEAR(p.splay[static_cast<std::size_t>(f)], 2 * want[static_cast<std::size_t>(3 * f + 2)] - 1, 4e-3);
+      }
     }
     EXPECT_FALSE(rig.driver->read(p)) << "nothing new until the next report";
   }

@@ -6,7 +6,8 @@ tactus_add_library(NAME runtime SOURCES
   src/session.cpp
   src/devices.cpp
   src/report.cpp
-  src/signals.cpp)
+  src/signals.cpp
+  src/latency.cpp)
 target_link_libraries(tactus_runtime PUBLIC tactus::core tactus::haptics tactus::render tactus::drivers tactus::sim
                                               nlohmann_json::nlohmann_json)
 

@@ -16,6 +16,7 @@ void add_session_flags(CLI::App& sub, SessionFlags& f, double default_duration_s
       ->check(CLI::Range(0.0, 86400.0));
   sub.add_option("--out", f.out_dir, "Directory for the last frame (frame.png) and reports");
   sub.add_option("--json", f.json, "Write machine-readable results to FILE");
+  sub.add_option("--trace", f.trace, "Write a per-tick CSV trace of the haptic loop to FILE");
   sub.add_option("--width", f.width, "Render width in pixels")->check(CLI::Range(16, 8192));
   sub.add_option("--height", f.height, "Render height in pixels")->check(CLI::Range(16, 8192));
   sub.add_option("--shading", f.shading, "wireframe, flat, gouraud or phong (overrides the scene)")
@@ -56,6 +57,7 @@ Result<runtime::SessionOptions> session_options(const SessionFlags& f) {
   o.height = f.height;
   if (!f.shading.empty()) o.shading = parse_shading(f.shading);
   o.out_dir = f.out_dir;
+  o.record_ticks = !f.trace.empty();
   return o;
 }
 

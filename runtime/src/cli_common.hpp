@@ -25,6 +25,7 @@ struct SessionFlags {
   double duration_s = 0.0;
   std::filesystem::path out_dir;
   std::filesystem::path json;
+  std::filesystem::path trace;
   int width = 1280;
   int height = 720;
   std::string shading;

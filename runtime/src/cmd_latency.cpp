@@ -1,19 +1,163 @@
-// Interim registration until this command lands.
+// tactus latency: runs the loops and reports loop rates, jitter, input-to-force and
+// motion-to-photon latency against the budgets, with the environment verified at run time.
 #include <CLI/CLI.hpp>
 
+#include <cmath>
+#include <cstdio>
 #include <iostream>
+#include <memory>
 
+#include "cli_common.hpp"
 #include "commands.hpp"
+#include "tactus/core/clock.hpp"
+#include "tactus/runtime/devices.hpp"
+#include "tactus/runtime/latency.hpp"
+#include "tactus/runtime/report.hpp"
+#include "tactus/runtime/session.hpp"
+#include "tactus/runtime/signals.hpp"
 
 namespace tactus::cli {
+namespace {
+
+struct LatencyFlags {
+  SessionFlags session;
+  std::filesystem::path csv, trace_events, svg;
+  bool vs_cyclictest = false;
+};
+
+void row(const char* name, const Histogram& h, const char* budget, bool ok) {
+  if (h.count() == 0) {
+    std::printf("  %-26s %10s\n", name, "not measured");
+    return;
+  }
+  const Percentiles p = h.summary(1000.0);
+  std::printf("  %-26s %9.1f %9.1f %9.1f %9.1f %10.1f %8llu  %-16s %s\n", name, p.p50, p.p90, p.p99, p.p999, p.max,
+              static_cast<unsigned long long>(p.count), budget, ok ? "ok" : "OVER");
+}
+
+int latency_command(const LatencyFlags& lf) {
+  auto fail = [](const std::string& what) {
+    std::cerr << "tactus latency: " << what << "\n";
+    return 1;
+  };
+  const SessionFlags& f = lf.session;
+  auto scene = load_scene_or_demo(f);
+  if (!scene) return fail(scene.error().message);
+  auto opts = session_options(f);
+  if (!opts) return fail(opts.error().message);
+  if (f.window) {
+    opts->display = runtime::DisplayMode::window;
+  } else {
+    opts->display = runtime::DisplayMode::headless;
+  }
+  opts->record_ticks = true;
+  const auto& stop = runtime::install_stop_signals();
+  Clock& clock = MonotonicClock::instance();
+  auto devices = runtime::open_devices(device_choice(f), clock);
+  if (!devices) return fail(devices.error().message);
+  runtime::SessionDevices sd;
+  sd.force = devices->force.get();
+  sd.mapping = devices->mapping;
+  sd.reconnect = devices->reconnect;
+  sd.on_start = devices->on_start;
+  sd.truth = devices->truth;
+  auto report = runtime::run_session(*scene, sd, *opts, clock, stop);
+  if (!report) return fail(report.error().message);
+  runtime::SessionReport& r = *report;
+
+  // A simulated device's samples are stamped when the driver receives them; its ground truth tells
+  // how old they already were. The input-to-force distribution then runs from the physical sample.
+  Histogram driver_input_to_force = r.input_to_force_ns;
+  std::optional<double> transport_delay_ns;
+  if (sd.truth) {
+    if (auto d = runtime::motion_aligned_delay_ns(r.ticks)) {
+      const double recv_to_force_p50 = r.input_to_force_ns.quantile(0.5);
+      transport_delay_ns = std::max(0.0, *d - recv_to_force_p50);
+      Histogram shifted;
+      for (const auto& t : r.ticks)
+        if (t.state == DeviceState::ok && t.t_sample_ns > 0 && t.t_force_ns - t.t_sample_ns < 1'000'000'000)
+          shifted.record(t.t_force_ns - t.t_sample_ns + static_cast<std::int64_t>(std::llround(*transport_delay_ns)));
+      r.input_to_force_ns = shifted;
+    }
+  }
+  const runtime::Environment env = runtime::read_environment(r.grant);
+  std::optional<runtime::CyclictestResult> ct;
+  if (lf.vs_cyclictest) {
+    ct = runtime::run_cyclictest(std::max(1.0, f.duration_s), static_cast<int>(std::lround(1e6 / f.haptic_hz)), f.priority);
+  }
+
+  // ---- terminal table ----
+  std::printf("tactus latency — %s, %.1f s\n", devices->description.c_str(), f.duration_s);
+  std::printf("  scheduling %s | timer slack %ld ns | affinity %s | mlockall %s\n", env.scheduling.c_str(),
+              env.timer_slack_ns, env.affinity.c_str(), env.memory_locked ? "yes" : "no");
+  std::printf("  kernel %s | preemption %s | clocksource %s | %d CPUs\n", env.kernel.c_str(), env.preemption.c_str(),
+              env.clocksource.c_str(), env.cpus);
+  if (!r.grant.notes.empty()) std::printf("  refused: %s\n", r.grant.notes.c_str());
+  std::printf("  haptic %.1f Hz (budget 1000), %llu ticks, %llu missed periods, %llu overruns; render %.1f Hz (budget 30-90), %llu frames, %llu dropped\n",
+              r.haptic_hz, static_cast<unsigned long long>(r.haptic.ticks), static_cast<unsigned long long>(r.haptic.missed),
+              static_cast<unsigned long long>(r.haptic.overruns), r.render_hz, static_cast<unsigned long long>(r.frames),
+              static_cast<unsigned long long>(r.dropped_frames));
+  std::printf("  %-26s %9s %9s %9s %9s %10s %8s  %-16s\n", "µs", "p50", "p90", "p99", "p99.9", "max", "n", "budget");
+  const double period_us = 1e6 / f.haptic_hz;
+  row("haptic period error", r.haptic.period_error_ns, "p99 < period", r.haptic.period_error_ns.quantile(0.99) < period_us * 1000);
+  row("tick compute", r.haptic.tick_compute_ns, "p99 < period", r.haptic.tick_compute_ns.quantile(0.99) < period_us * 1000);
+  row("input to force", r.input_to_force_ns, "p99 < 1.2 ms", r.input_to_force_ns.quantile(0.99) < 1.2e6);
+  row("motion to photon", r.motion_to_photon_ns, "p99 < 1.5 frames",
+      r.motion_to_photon_ns.quantile(0.99) < 1.5e9 / std::max(1.0, r.render_hz));
+  row("frame time", r.frame_time_ns, "p99 < frame", r.frame_time_ns.quantile(0.99) < 1e9 / f.render_hz);
+  const double e2e_p99 = (r.input_to_force_ns.quantile(0.99) + r.motion_to_photon_ns.quantile(0.99)) / 1e6;
+  std::printf("  end to end (input→force p99 + motion→photon p99) %.2f ms (budget < 100 ms) %s\n", e2e_p99,
+              e2e_p99 < 100 ? "ok" : "OVER");
+  if (transport_delay_ns) std::printf("  transport delay of the simulated device: %.1f µs\n", *transport_delay_ns / 1e3);
+  if (ct) {
+    if (ct->error.empty()) {
+      const Percentiles c = ct->latency_ns.summary(1000.0), o = r.haptic.period_error_ns.summary(1000.0);
+      std::printf("  vs cyclictest (%s):\n", ct->command.c_str());
+      std::printf("  %-26s %9.1f %9.1f %9.1f %9.1f %10.1f\n", "cyclictest wake-up", c.p50, c.p90, c.p99, c.p999, c.max);
+      std::printf("  %-26s %9.1f %9.1f %9.1f %9.1f %10.1f   p99 ratio %.2f\n", "tactus period error", o.p50, o.p90, o.p99,
+                  o.p999, o.max, c.p99 > 0 ? o.p99 / c.p99 : 0.0);
+    } else {
+      std::printf("  cyclictest: %s\n", ct->error.c_str());
+    }
+  }
+
+  // ---- files ----
+  if (!f.json.empty()) {
+    auto j = runtime::session_json(r);
+    j["environment"] = {{"scheduling", env.scheduling}, {"timer_slack_ns", env.timer_slack_ns},
+                        {"affinity", env.affinity},     {"memory_locked", env.memory_locked},
+                        {"kernel", env.kernel},         {"preemption", env.preemption},
+                        {"clocksource", env.clocksource}, {"cpus", env.cpus}};
+    j["injected_latency_us"] = f.inject_latency_ms * 1000.0;
+    if (transport_delay_ns) j["transport_delay_us"] = *transport_delay_ns / 1e3;
+    if (driver_input_to_force.count()) j["receive_to_force_us"] = runtime::distribution_us(driver_input_to_force);
+    if (ct && ct->error.empty()) j["cyclictest_us"] = runtime::distribution_us(ct->latency_ns);
+    if (auto st = runtime::write_json_file(f.json, j); !st) return fail(st.error().message);
+  }
+  if (!lf.csv.empty()) {
+    if (auto st = runtime::write_tick_csv(lf.csv, r.ticks); !st) return fail(st.error().message);
+  }
+  if (!lf.trace_events.empty()) {
+    if (auto st = runtime::write_trace_events(lf.trace_events, r); !st) return fail(st.error().message);
+  }
+  if (!lf.svg.empty()) {
+    if (auto st = runtime::write_histogram_svg(lf.svg, r); !st) return fail(st.error().message);
+  }
+  if (!r.render_error.empty()) return fail("render: " + r.render_error);
+  return 0;
+}
+
+}  // namespace
 
 void add_latency_command(CLI::App& app, int& exit_code) {
-  auto* sub = app.add_subcommand("latency", "(not built yet)");
-  sub->allow_extras();
-  sub->callback([&exit_code] {
-    std::cerr << "tactus latency: this command is not built yet\n";
-    exit_code = 2;
-  });
+  auto flags = std::make_shared<LatencyFlags>();
+  auto* sub = app.add_subcommand("latency", "Loop rates, jitter, input-to-force and motion-to-photon latency");
+  add_session_flags(*sub, flags->session, 5.0);
+  sub->add_option("--csv", flags->csv, "Per-tick samples as CSV");
+  sub->add_option("--trace-events", flags->trace_events, "Timeline as trace-event JSON (Perfetto, chrome://tracing)");
+  sub->add_option("--svg", flags->svg, "Histogram of period error and tick compute time as SVG");
+  sub->add_flag("--vs-cyclictest", flags->vs_cyclictest, "Also run cyclictest (rt-tests) and print it beside ours");
+  sub->callback([flags, &exit_code] { exit_code = latency_command(*flags); });
 }
 
 }  // namespace tactus::cli

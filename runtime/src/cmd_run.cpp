@@ -42,6 +42,7 @@ int run_command(const SessionFlags& f) {
   sd.force = devices->force.get();
   sd.mapping = devices->mapping;
   sd.reconnect = devices->reconnect;
+  sd.on_start = devices->on_start;
   auto report = runtime::run_session(*scene, sd, *opts, clock, stop);
   if (interactive) std::cerr << "\n";
   if (!report) return fail(report.error().message);
@@ -56,6 +57,9 @@ int run_command(const SessionFlags& f) {
   if (json_path.empty() && !f.out_dir.empty()) json_path = f.out_dir / "run.json";
   if (!json_path.empty()) {
     if (auto st = runtime::write_json_file(json_path, j); !st) return fail(st.error().message);
+  }
+  if (!f.trace.empty()) {
+    if (auto st = runtime::write_tick_csv(f.trace, report->ticks); !st) return fail(st.error().message);
   }
   if (!report->render_error.empty()) return fail("render: " + report->render_error);
   return 0;

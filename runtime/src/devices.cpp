@@ -1,6 +1,9 @@
 #include "tactus/runtime/devices.hpp"
 
+#include <atomic>
 #include <cmath>
+#include <limits>
+#include <memory>
 #include <vector>
 
 #include "tactus/drivers/falcon.hpp"
@@ -24,16 +27,23 @@ Result<OpenedDevices> open_devices(const DeviceChoice& choice, Clock& clock) {
   drivers::FalconOptions fo;
   if (choice.force == "sim") {
     sim::FalconTwinOptions to;
-    to.hand_target_m = demo_hand_target_m;
-    to.added_latency_ns = choice.inject_latency_ns;
+    // The script's clock starts when the session starts its loops (on_start); until then the hand
+    // holds the script's first position.
+    auto t0_s = std::make_shared<std::atomic<double>>(std::numeric_limits<double>::infinity());
+    to.hand_target_m = [t0_s](double t_s) { return demo_hand_target_m(t_s - t0_s->load(std::memory_order_relaxed)); };
+    out.on_start = [t0_s, &clock] { t0_s->store(static_cast<double>(clock.now_ns()) * 1e-9); };
     to.start_homed = true;  // the scripted hand does not sweep the grip through its range
     auto twin = std::make_unique<sim::FalconTwin>(clock, to);
     out.twin = twin.get();
+    out.truth = [t = twin.get()] { return t->true_position_m(); };
     // The twin has no real firmware to check: any blob loads (see docs/drivers.md).
     fo.firmware.assign(1024, 0x5a);
     auto dev = drivers::FalconDevice::open(std::move(twin), clock, fo);
     if (!dev) return Error{"simulated Falcon: " + dev.error().message};
     out.force = std::move(dev).value();
+    // Injected transport latency applies once the device runs (the boot-loader handshake has its
+    // own short timeouts).
+    if (choice.inject_latency_ns > 0) out.twin->set_added_latency_ns(choice.inject_latency_ns);
     out.description = "simulated Novint Falcon (twin, same bytes as the hardware)";
   } else if (choice.force == "falcon") {
     if (choice.firmware.empty())

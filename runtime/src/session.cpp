@@ -1,5 +1,7 @@
 #include "tactus/runtime/session.hpp"
 
+#include "tactus/runtime/haptic_pipeline.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -19,7 +21,7 @@
 namespace tactus::runtime {
 namespace {
 
-const char* state_name(DeviceState s) {
+const char* state_name_of(DeviceState s) {
   switch (s) {
     case DeviceState::ok: return "ok";
     case DeviceState::stale: return "stale";
@@ -28,89 +30,6 @@ const char* state_name(DeviceState s) {
   }
   return "?";
 }
-
-// Everything the haptic tick touches, allocated before the loop starts.
-struct HapticSide {
-  HapticSide(haptics::HapticWorld w, ForceDevice* dev, DeviceMapping map, Clock& c, double dt, std::int64_t watchdog,
-             TripleBuffer<Snapshot>& render_buffer, TripleBuffer<Snapshot>& supervisor_buffer,
-             std::vector<TickRecord>* recs)
-      : world(std::move(w)),
-        limiter(dev->info()),
-        device(dev),
-        mapping(map),
-        clock(c),
-        dt_s(dt),
-        watchdog_ns(watchdog),
-        to_render(render_buffer),
-        to_supervisor(supervisor_buffer),
-        records(recs) {}
-
-  haptics::HapticWorld world;
-  haptics::SafetyLimiter limiter;
-  ForceDevice* device;
-  DeviceMapping mapping;
-  Clock& clock;
-  double dt_s;
-  std::int64_t watchdog_ns;
-  TripleBuffer<Snapshot>& to_render;
-  TripleBuffer<Snapshot>& to_supervisor;
-  std::vector<TickRecord>* records;  // preallocated; never grows inside a tick
-  Histogram input_to_force_ns;
-  DeviceSample sample;
-  std::uint64_t last_sample_seq = ~std::uint64_t{0};
-  std::uint64_t watchdog_trips = 0;
-  std::uint64_t lost_ticks = 0;
-  double max_force_n = 0.0;
-  bool was_ok = false;
-
-  void tick(std::int64_t wake_ns, std::uint64_t index) noexcept {
-    const bool fresh = device->read(sample);
-    const DeviceState state = device->state();
-    const Vec3 device_world = mapping.offset_m + sample.position_m;
-    const bool usable = sample.valid && state == DeviceState::ok;
-    haptics::TickOutput out{};
-    if (usable) {
-      if (!was_ok) world.reset(device_world);
-      out = world.tick(device_world, sample.velocity_m_per_s, dt_s);
-    } else {
-      out.proxy_m = device_world;
-      ++lost_ticks;
-    }
-    was_ok = usable;
-    Vec3 force = limiter.apply(usable ? out.force_n : Vec3{}, wake_ns, sample);
-    // Watchdog: a tick that has already run past its budget sends zero force rather than a force
-    // computed for a position that is no longer where the hand is.
-    if (clock.now_ns() - wake_ns > watchdog_ns) {
-      force = Vec3{};
-      ++watchdog_trips;
-    }
-    if (state == DeviceState::ok) device->write_force(force);
-    const std::int64_t t_force = clock.now_ns();
-    if (fresh && sample.seq != last_sample_seq) {
-      input_to_force_ns.record(t_force - sample.t_ns);
-      last_sample_seq = sample.seq;
-    }
-    max_force_n = std::max(max_force_n, norm(force));
-
-    Snapshot& snap = to_render.back();
-    snap.seq = index + 1;
-    snap.t_sample_ns = sample.t_ns;
-    snap.t_force_ns = t_force;
-    snap.device_position_m = device_world;
-    snap.proxy_position_m = out.proxy_m;
-    snap.force_n = force;
-    snap.contacts = out.contacts;
-    snap.device_state = state;
-    snap.limiter_flags = limiter.last_flags();
-    snap.t_publish_ns = clock.now_ns();
-    to_supervisor.back() = snap;
-    to_render.publish();
-    to_supervisor.publish();
-    if (records && records->size() < records->capacity()) {
-      records->push_back(TickRecord{wake_ns, sample.t_ns, t_force, device_world, out.proxy_m, force, out.contacts, state});
-    }
-  }
-};
 
 struct RenderShared {
   std::atomic<bool> stop{false};
@@ -182,7 +101,8 @@ void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, Tr
   Camera camera = scene.camera;
   const auto period_ns = static_cast<std::int64_t>(1e9 / opt.render_hz);
   PeriodicSchedule schedule(clock.now_ns(), period_ns);
-  const std::size_t max_log = opt.record_ticks ? static_cast<std::size_t>(opt.duration_s * opt.render_hz * 1.5 + 64) : 0;
+  const double log_s = opt.duration_s > 0 ? opt.duration_s : 600.0;
+  const std::size_t max_log = opt.record_ticks ? static_cast<std::size_t>(log_s * opt.render_hz * 1.5 + 64) : 0;
   res.log.reserve(max_log);
   std::int64_t first = -1, last = -1;
   HandPose hand;
@@ -264,9 +184,13 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
 
   TripleBuffer<Snapshot> to_render, to_supervisor;
   SessionReport report;
-  if (opt.record_ticks) report.ticks.reserve(static_cast<std::size_t>(opt.duration_s * opt.haptic_hz * 1.2) + 1024);
-  HapticSide hs(std::move(world).value(), devices.force, devices.mapping, clock, 1.0 / opt.haptic_hz, opt.watchdog_ns,
-                to_render, to_supervisor, opt.record_ticks ? &report.ticks : nullptr);
+  // The trace is preallocated (a tick never allocates): the run's duration, or 10 minutes for an
+  // open-ended run; ticks past that are not recorded.
+  const double trace_s = opt.duration_s > 0 ? opt.duration_s : 600.0;
+  if (opt.record_ticks) report.ticks.reserve(static_cast<std::size_t>(trace_s * opt.haptic_hz * 1.2) + 1024);
+  HapticPipeline hs(std::move(world).value(), devices.force, devices.mapping, clock, 1.0 / opt.haptic_hz,
+                    opt.watchdog_ns, to_render, to_supervisor, opt.record_ticks ? &report.ticks : nullptr);
+  hs.truth = devices.truth;
   const double proxy_radius = hs.world.proxy_radius_m();
 
   // Glove: read on its own I/O thread, published through its own triple buffer.
@@ -295,6 +219,7 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
   pc.spin_ns = opt.spin_ns;
   pc.realtime = opt.realtime;
   PeriodicThread haptic_thread(clock, pc);
+  if (devices.on_start) devices.on_start();
   haptic_thread.start([&hs](std::int64_t now, std::uint64_t i) { hs.tick(now, i); });
 
   const std::int64_t t_start = clock.now_ns();
@@ -319,7 +244,7 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
       char line[256];
       std::snprintf(line, sizeof line, "haptic %6.1f Hz | render %5.1f Hz | force %5.2f N | contacts %u | device %s",
                     static_cast<double>(s.seq - last_seq) / dt, static_cast<double>(frames - last_frames) / dt,
-                    norm(s.force_n), s.contacts, state_name(s.device_state));
+                    norm(s.force_n), s.contacts, state_name_of(s.device_state));
       opt.status_line(line);
       last_seq = s.seq;
       last_frames = frames;

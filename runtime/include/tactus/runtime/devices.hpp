@@ -31,6 +31,8 @@ struct OpenedDevices {
   sim::FalconTwin* twin = nullptr;    // when simulated: fault injection and ground truth
   DeviceMapping mapping;
   std::function<bool()> reconnect;
+  std::function<void()> on_start;     // starts a simulated device's motion script
+  std::function<Vec3()> truth;        // a simulated device's true position (device frame)
   std::string description;
 };
 

@@ -18,6 +18,10 @@ nlohmann::json distribution_us(const Histogram& h_ns);
 /// could measure (absent, never zero, when it could not).
 nlohmann::json session_json(const SessionReport& r);
 
+/// Per-tick trace: t_s,device_x,…,force_z,contacts,state,input_to_force_us (to a temporary name,
+/// then renamed).
+[[nodiscard]] Status write_tick_csv(const std::filesystem::path& path, const std::vector<TickRecord>& ticks);
+
 /// Writes JSON to a file: to a temporary name first, then renamed, so a reader never sees half.
 [[nodiscard]] Status write_json_file(const std::filesystem::path& path, const nlohmann::json& j);
 

@@ -57,6 +57,7 @@ struct TickRecord {
   Vec3 force_n;
   std::uint32_t contacts;
   DeviceState state;
+  Vec3 true_device_m;  // a simulated device's ground-truth position at the tick (world frame), else 0
 };
 
 struct FrameRecord {
@@ -94,6 +95,11 @@ struct SessionDevices {
   DeviceMapping mapping;
   /// Called from a supervisor thread when the force device reports lost; may reconnect it.
   std::function<bool()> reconnect;
+  /// Called just before the haptic loop starts (starts a simulated device's script).
+  std::function<void()> on_start;
+  /// A simulated device's ground-truth position (device frame), recorded with each tick so that
+  /// `tactus latency` can measure the transport delay; empty for real devices.
+  std::function<Vec3()> truth;
 };
 
 /// Runs until options.duration_s elapsed or `stop` is set. Blocking.

@@ -1,0 +1,109 @@
+// The haptic tick: read the device sample → map to the world → proxy and force response → safety
+// limiter → watchdog → write the force → publish snapshots. Everything it touches is allocated
+// before the loop starts: tick() makes no heap allocation, takes no lock, logs nothing and never
+// throws (tests/runtime checks the allocation rule by counting operator new calls).
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+#include <functional>
+#include <utility>
+#include <vector>
+
+#include "tactus/core/clock.hpp"
+#include "tactus/core/device.hpp"
+#include "tactus/core/snapshot.hpp"
+#include "tactus/core/stats.hpp"
+#include "tactus/core/triple_buffer.hpp"
+#include "tactus/haptics/limiter.hpp"
+#include "tactus/haptics/world.hpp"
+#include "tactus/runtime/session.hpp"
+
+namespace tactus::runtime {
+
+struct HapticPipeline {
+  HapticPipeline(haptics::HapticWorld w, ForceDevice* dev, DeviceMapping map, Clock& c, double dt, std::int64_t watchdog,
+             TripleBuffer<Snapshot>& render_buffer, TripleBuffer<Snapshot>& supervisor_buffer,
+             std::vector<TickRecord>* recs)
+      : world(std::move(w)),
+        limiter(dev->info()),
+        device(dev),
+        mapping(map),
+        clock(c),
+        dt_s(dt),
+        watchdog_ns(watchdog),
+        to_render(render_buffer),
+        to_supervisor(supervisor_buffer),
+        records(recs) {}
+
+  haptics::HapticWorld world;
+  haptics::SafetyLimiter limiter;
+  ForceDevice* device;
+  DeviceMapping mapping;
+  Clock& clock;
+  double dt_s;
+  std::int64_t watchdog_ns;
+  TripleBuffer<Snapshot>& to_render;
+  TripleBuffer<Snapshot>& to_supervisor;
+  std::vector<TickRecord>* records;  // preallocated; never grows inside a tick
+  std::function<Vec3()> truth;       // simulated devices only
+  Histogram input_to_force_ns;
+  DeviceSample sample;
+  std::uint64_t last_sample_seq = ~std::uint64_t{0};
+  std::uint64_t watchdog_trips = 0;
+  std::uint64_t lost_ticks = 0;
+  double max_force_n = 0.0;
+  bool was_ok = false;
+
+  void tick(std::int64_t wake_ns, std::uint64_t index) noexcept {
+    const bool fresh = device->read(sample);
+    const DeviceState state = device->state();
+    const Vec3 device_world = mapping.offset_m + sample.position_m;
+    const bool usable = sample.valid && state == DeviceState::ok;
+    haptics::TickOutput out{};
+    if (usable) {
+      if (!was_ok) world.reset(device_world);
+      out = world.tick(device_world, sample.velocity_m_per_s, dt_s);
+    } else {
+      out.proxy_m = device_world;
+      ++lost_ticks;
+    }
+    was_ok = usable;
+    Vec3 force = limiter.apply(usable ? out.force_n : Vec3{}, wake_ns, sample);
+    // Watchdog: a tick that has already run past its budget sends zero force rather than a force
+    // computed for a position that is no longer where the hand is.
+    if (clock.now_ns() - wake_ns > watchdog_ns) {
+      force = Vec3{};
+      ++watchdog_trips;
+    }
+    if (state == DeviceState::ok) device->write_force(force);
+    const std::int64_t t_force = clock.now_ns();
+    if (fresh && sample.seq != last_sample_seq) {
+      input_to_force_ns.record(t_force - sample.t_ns);
+      last_sample_seq = sample.seq;
+    }
+    max_force_n = std::max(max_force_n, norm(force));
+
+    Snapshot& snap = to_render.back();
+    snap.seq = index + 1;
+    snap.t_sample_ns = sample.t_ns;
+    snap.t_force_ns = t_force;
+    snap.device_position_m = device_world;
+    snap.proxy_position_m = out.proxy_m;
+    snap.force_n = force;
+    snap.contacts = out.contacts;
+    snap.device_state = state;
+    snap.limiter_flags = limiter.last_flags();
+    snap.t_publish_ns = clock.now_ns();
+    to_supervisor.back() = snap;
+    to_render.publish();
+    to_supervisor.publish();
+    if (records && records->size() < records->capacity()) {
+      const Vec3 truth_world = truth ? mapping.offset_m + truth() : Vec3{};
+      records->push_back(
+          TickRecord{wake_ns, sample.t_ns, t_force, device_world, out.proxy_m, force, out.contacts, state, truth_world});
+    }
+  }
+};
+
+}  // namespace tactus::runtime

@@ -1,0 +1,52 @@
+// Latency analysis for `tactus latency`: the environment the loops actually ran in, the transport
+// delay of a simulated device recovered from its ground truth, cyclictest for comparison, and the
+// report formats (table, JSON, per-sample CSV, trace-event timeline, SVG histogram).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tactus/core/result.hpp"
+#include "tactus/core/stats.hpp"
+#include "tactus/runtime/session.hpp"
+
+namespace tactus::runtime {
+
+struct Environment {
+  std::string scheduling;       // granted to the haptic thread
+  long timer_slack_ns = -1;
+  std::string affinity;
+  bool memory_locked = false;
+  std::string kernel;           // uname -r -v
+  std::string preemption;       // PREEMPT_RT, PREEMPT_DYNAMIC (mode), PREEMPT, voluntary, none
+  std::string clocksource;      // /sys/devices/system/clocksource/clocksource0/current_clocksource
+  int cpus = 0;
+};
+
+[[nodiscard]] Environment read_environment(const RealtimeGrant& grant);
+
+/// The delay D (ns) for which the sampled device positions best match the ground truth shifted by
+/// D: device(t_force_i) ≈ truth(t_force_i − D). That is the time from the physical sampling of a
+/// position to the force computed from it. Empty when the ticks carry no truth or no motion.
+[[nodiscard]] std::optional<double> motion_aligned_delay_ns(const std::vector<TickRecord>& ticks);
+
+struct CyclictestResult {
+  Histogram latency_ns;  // wake-up latency
+  std::string command;
+  std::string error;
+};
+
+/// Runs cyclictest (rt-tests) for `duration_s` at `interval_us` on one thread with SCHED_FIFO
+/// `priority` and parses its histogram.
+[[nodiscard]] CyclictestResult run_cyclictest(double duration_s, int interval_us, int priority);
+
+/// Chrome/Perfetto trace-event JSON: haptic ticks and frames as complete events.
+[[nodiscard]] Status write_trace_events(const std::filesystem::path& path, const SessionReport& r);
+/// An SVG histogram (log-scaled counts) of the haptic period error and tick compute time.
+[[nodiscard]] Status write_histogram_svg(const std::filesystem::path& path, const SessionReport& r);
+
+}  // namespace tactus::runtime

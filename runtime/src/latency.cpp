@@ -1,0 +1,228 @@
+#include "tactus/runtime/latency.hpp"
+
+#include <sys/utsname.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+namespace tactus::runtime {
+namespace {
+
+std::string read_first_line(const char* path) {
+  std::ifstream f(path);
+  std::string line;
+  std::getline(f, line);
+  return line;
+}
+
+}  // namespace
+
+Environment read_environment(const RealtimeGrant& grant) {
+  Environment e;
+  e.scheduling = grant.scheduling;
+  e.timer_slack_ns = grant.timer_slack_ns;
+  e.affinity = grant.affinity;
+  e.memory_locked = grant.memory_locked;
+  utsname u{};
+  if (uname(&u) == 0) e.kernel = std::string(u.release) + " " + u.version;
+  const std::string v = e.kernel;
+  const std::string dyn = read_first_line("/sys/kernel/debug/sched/preempt");
+  if (v.find("PREEMPT_RT") != std::string::npos || v.find("PREEMPT RT") != std::string::npos) {
+    e.preemption = "PREEMPT_RT";
+  } else if (v.find("PREEMPT_DYNAMIC") != std::string::npos) {
+    e.preemption = "PREEMPT_DYNAMIC" + (dyn.empty() ? std::string() : " (" + dyn + ")");
+  } else if (v.find("PREEMPT") != std::string::npos) {
+    e.preemption = "PREEMPT";
+  } else {
+    e.preemption = "none or voluntary (no PREEMPT in uname)";
+  }
+  e.clocksource = read_first_line("/sys/devices/system/clocksource/clocksource0/current_clocksource");
+  e.cpus = static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN));
+  return e;
+}
+
+std::optional<double> motion_aligned_delay_ns(const std::vector<TickRecord>& ticks) {
+  // Usable ticks: device ok and a ground truth present.
+  std::vector<const TickRecord*> t;
+  t.reserve(ticks.size());
+  for (const auto& r : ticks)
+    if (r.state == DeviceState::ok && !(r.true_device_m == Vec3{})) t.push_back(&r);
+  if (t.size() < 200) return std::nullopt;
+  // Truth as a function of time (t_force is when it was read), linearly interpolated.
+  auto truth_at = [&](double time_ns, std::size_t& hint) -> std::optional<Vec3> {
+    if (time_ns < static_cast<double>(t.front()->t_force_ns) || time_ns > static_cast<double>(t.back()->t_force_ns))
+      return std::nullopt;
+    while (hint + 1 < t.size() && static_cast<double>(t[hint + 1]->t_force_ns) < time_ns) ++hint;
+    while (hint > 0 && static_cast<double>(t[hint]->t_force_ns) > time_ns) --hint;
+    const auto* a = t[hint];
+    const auto* b = t[std::min(hint + 1, t.size() - 1)];
+    const double span = static_cast<double>(b->t_force_ns - a->t_force_ns);
+    const double u = span > 0 ? (time_ns - static_cast<double>(a->t_force_ns)) / span : 0.0;
+    return a->true_device_m + (b->true_device_m - a->true_device_m) * u;
+  };
+  auto cost = [&](double delay_ns) {
+    double sse = 0.0;
+    std::size_t n = 0, hint = 0;
+    for (const auto* r : t) {
+      const auto p = truth_at(static_cast<double>(r->t_force_ns) - delay_ns, hint);
+      if (!p) continue;
+      const Vec3 d = r->device_m - *p;
+      sse += dot(d, d);
+      ++n;
+    }
+    return n > 100 ? sse / static_cast<double>(n) : INFINITY;
+  };
+  // Coarse scan 0..30 ms in 20 µs steps, then golden-section refinement around the best.
+  double best = 0.0, best_cost = INFINITY;
+  for (double d = 0.0; d <= 30e6; d += 20e3) {
+    const double c = cost(d);
+    if (c < best_cost) {
+      best_cost = c;
+      best = d;
+    }
+  }
+  if (!std::isfinite(best_cost)) return std::nullopt;
+  double lo = std::max(0.0, best - 40e3), hi = best + 40e3;
+  const double g = (std::sqrt(5.0) - 1.0) / 2.0;
+  double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
+  double c1 = cost(x1), c2 = cost(x2);
+  for (int i = 0; i < 40; ++i) {
+    if (c1 < c2) {
+      hi = x2;
+      x2 = x1;
+      c2 = c1;
+      x1 = hi - g * (hi - lo);
+      c1 = cost(x1);
+    } else {
+      lo = x1;
+      x1 = x2;
+      c1 = c2;
+      x2 = lo + g * (hi - lo);
+      c2 = cost(x2);
+    }
+  }
+  return (lo + hi) / 2.0;
+}
+
+CyclictestResult run_cyclictest(double duration_s, int interval_us, int priority) {
+  CyclictestResult res;
+  const long loops = std::max(1L, std::lround(duration_s * 1e6 / interval_us));
+  // -q quiet, -m mlockall, -h histogram up to 10 ms in µs buckets, one thread.
+  std::ostringstream cmd;
+  cmd << "cyclictest -q -m -t1 -p" << priority << " -i" << interval_us << " -l" << loops << " -h10000 2>&1";
+  res.command = cmd.str();
+  FILE* p = ::popen(res.command.c_str(), "r");
+  if (p == nullptr) {
+    res.error = "cannot start cyclictest";
+    return res;
+  }
+  std::array<char, 512> buf{};
+  std::string all;
+  while (std::fgets(buf.data(), buf.size(), p)) {
+    const std::string line = buf.data();
+    all += line;
+    if (line.empty() || line[0] == '#') continue;
+    long us = 0, count = 0;
+    if (std::sscanf(line.c_str(), "%ld %ld", &us, &count) == 2) {
+      for (long i = 0; i < count; ++i) res.latency_ns.record(us * 1000);
+    }
+  }
+  const int st = ::pclose(p);
+  if (res.latency_ns.count() == 0) {
+    res.error = st != 0 ? "cyclictest failed (is rt-tests installed?): " + all.substr(0, 200) : "cyclictest printed no histogram";
+  }
+  return res;
+}
+
+Status write_trace_events(const std::filesystem::path& path, const SessionReport& r) {
+  std::FILE* f = std::fopen((path.string() + ".tmp").c_str(), "w");
+  if (f == nullptr) return Error{path.string() + ": cannot write"};
+  const std::int64_t t0 = !r.ticks.empty() ? r.ticks.front().t_wake_ns
+                                           : (!r.frames_log.empty() ? r.frames_log.front().t_start_ns : 0);
+  std::fputs("{\"displayTimeUnit\":\"ns\",\"traceEvents\":[\n", f);
+  std::fprintf(f, "{\"name\":\"thread_name\",\"ph\":\"M\",\"pid\":1,\"tid\":1,\"args\":{\"name\":\"haptic 1 kHz\"}},\n");
+  std::fprintf(f, "{\"name\":\"thread_name\",\"ph\":\"M\",\"pid\":1,\"tid\":2,\"args\":{\"name\":\"render\"}}");
+  for (const auto& t : r.ticks) {
+    std::fprintf(f, ",\n{\"name\":\"tick\",\"ph\":\"X\",\"pid\":1,\"tid\":1,\"ts\":%.3f,\"dur\":%.3f,\"args\":{\"contacts\":%u,\"force_n\":%.4f}}",
+                 static_cast<double>(t.t_wake_ns - t0) / 1e3, static_cast<double>(t.t_force_ns - t.t_wake_ns) / 1e3,
+                 t.contacts, norm(t.force_n));
+  }
+  for (const auto& fr : r.frames_log) {
+    std::fprintf(f, ",\n{\"name\":\"frame\",\"ph\":\"X\",\"pid\":1,\"tid\":2,\"ts\":%.3f,\"dur\":%.3f,\"args\":{\"snapshot\":%llu,\"motion_to_photon_us\":%.1f}}",
+                 static_cast<double>(fr.t_start_ns - t0) / 1e3, static_cast<double>(fr.t_presented_ns - fr.t_start_ns) / 1e3,
+                 static_cast<unsigned long long>(fr.snapshot_seq),
+                 static_cast<double>(fr.t_presented_ns - fr.t_sample_ns) / 1e3);
+  }
+  std::fputs("\n]}\n", f);
+  const bool ok = std::fflush(f) == 0 && std::ferror(f) == 0;
+  std::fclose(f);
+  if (!ok) return Error{path.string() + ": write failed"};
+  std::error_code ec;
+  std::filesystem::rename(path.string() + ".tmp", path, ec);
+  if (ec) return Error{path.string() + ": " + ec.message()};
+  return Ok{};
+}
+
+Status write_histogram_svg(const std::filesystem::path& path, const SessionReport& r) {
+  // Two panels, 1 µs bins up to the p99.9 (at least 50 µs), counts on a log scale.
+  struct Panel {
+    const char* title;
+    const Histogram* h;
+  };
+  const Panel panels[] = {{"haptic period error (µs)", &r.haptic.period_error_ns},
+                          {"haptic tick compute (µs)", &r.haptic.tick_compute_ns}};
+  std::ostringstream svg;
+  const int W = 720, H = 260;
+  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << 2 * H
+      << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  for (int p = 0; p < 2; ++p) {
+    const Histogram& h = *panels[p].h;
+    const int y0 = p * H;
+    const double top_us = std::max(50.0, std::ceil(h.quantile(0.999) / 1000.0));
+    const int bins = 100;
+    std::vector<std::uint64_t> counts(bins, 0);
+    for (int b = 0; b < Histogram::kBuckets; ++b) {
+      const std::uint64_t c = h.bucket_count(b);
+      if (c == 0) continue;
+      const double us = static_cast<double>(Histogram::bucket_upper(b)) / 1000.0;
+      const int bin = std::min(bins - 1, static_cast<int>(us / top_us * bins));
+      counts[static_cast<std::size_t>(bin)] += c;
+    }
+    const double maxc = static_cast<double>(*std::max_element(counts.begin(), counts.end()));
+    const double plot_w = W - 80.0, plot_h = H - 70.0;
+    svg << "<text x=\"60\" y=\"" << y0 + 20 << "\">" << panels[p].title << ": p50 " << h.quantile(0.5) / 1000.0
+        << ", p99 " << h.quantile(0.99) / 1000.0 << ", max " << static_cast<double>(h.max()) / 1000.0
+        << " (n=" << h.count() << ")</text>\n";
+    for (int i = 0; i < bins; ++i) {
+      if (counts[static_cast<std::size_t>(i)] == 0) continue;
+      const double hgt = maxc > 1 ? plot_h * std::log10(1.0 + static_cast<double>(counts[static_cast<std::size_t>(i)])) /
+                                        std::log10(1.0 + maxc)
+                                  : plot_h;
+      svg << "<rect x=\"" << 60 + plot_w * i / bins << "\" y=\"" << y0 + 30 + plot_h - hgt << "\" width=\""
+          << plot_w / bins - 1 << "\" height=\"" << hgt << "\" fill=\"#3a6ea5\"/>\n";
+    }
+    svg << "<line x1=\"60\" y1=\"" << y0 + 30 + plot_h << "\" x2=\"" << 60 + plot_w << "\" y2=\"" << y0 + 30 + plot_h
+        << "\" stroke=\"black\"/>\n";
+    for (int k = 0; k <= 5; ++k) {
+      svg << "<text x=\"" << 60 + plot_w * k / 5 - 10 << "\" y=\"" << y0 + 30 + plot_h + 16 << "\">"
+          << top_us * k / 5 << "</text>\n";
+    }
+    svg << "<text x=\"4\" y=\"" << y0 + 40 << "\">log n</text>\n";
+  }
+  svg << "</svg>\n";
+  std::ofstream out(path.string() + ".tmp");
+  out << svg.str();
+  out.close();
+  if (!out) return Error{path.string() + ": write failed"};
+  std::error_code ec;
+  std::filesystem::rename(path.string() + ".tmp", path, ec);
+  if (ec) return Error{path.string() + ": " + ec.message()};
+  return Ok{};
+}
+
+}  // namespace tactus::runtime

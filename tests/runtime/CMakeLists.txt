@@ -1,0 +1,9 @@
+tactus_add_test(NAME runtime_tests SOURCES
+  haptic_pipeline_test.cpp
+  periodic_thread_test.cpp
+  LIBS tactus::runtime)
+
+# End to end through the `tactus` executable: CLI errors and the headless slice.
+tactus_add_test(NAME cli_tests SOURCES cli_test.cpp LIBS tactus::core nlohmann_json::nlohmann_json PkgConfig::STB)
+target_compile_definitions(cli_tests PRIVATE TACTUS_EXE="$<TARGET_FILE:tactus>")
+add_dependencies(cli_tests tactus)

@@ -1,0 +1,123 @@
+#include "tactus/runtime/haptic_pipeline.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "tactus/runtime/devices.hpp"
+#include "tactus/sim/falcon_twin.hpp"
+
+// The replaced operators below pair malloc with free; GCC cannot see that through the inlining.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+// Counts every heap allocation in this test executable while `g_counting` is set.
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<std::uint64_t> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return std::malloc(n == 0 ? 1 : n);
+}
+void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace tactus::runtime {
+namespace {
+
+struct Rig {
+  Clock& clock = MonotonicClock::instance();
+  Scene scene = demo_scene();
+  OpenedDevices dev;
+  TripleBuffer<Snapshot> a, b;
+  std::vector<TickRecord> records;
+  std::unique_ptr<HapticPipeline> pipe;
+
+  explicit Rig(std::size_t record_capacity = 0) {
+    auto d = open_devices(DeviceChoice{}, clock);
+    EXPECT_TRUE(d.ok()) << d.error().message;
+    dev = std::move(d).value();
+    if (dev.on_start) dev.on_start();
+    haptics::WorldOptions wo;
+    wo.device = dev.force->info();
+    auto w = haptics::HapticWorld::build(scene, wo);
+    EXPECT_TRUE(w.ok()) << w.error().message;
+    records.reserve(record_capacity);
+    pipe = std::make_unique<HapticPipeline>(std::move(w).value(), dev.force.get(), dev.mapping, clock, 1e-3,
+                                            5'000'000, a, b, record_capacity ? &records : nullptr);
+  }
+};
+
+TEST(HapticPipeline, TicksMakeNoHeapAllocation) {
+  Rig rig(4000);
+  // Warm up: first contact, first reset, first records.
+  for (std::uint64_t i = 0; i < 200; ++i) rig.pipe->tick(rig.clock.now_ns(), i);
+  g_allocations.store(0);
+  g_counting.store(true);
+  for (std::uint64_t i = 200; i < 3200; ++i) {
+    rig.pipe->tick(rig.clock.now_ns(), i);
+    rig.clock.sleep_until_ns(rig.clock.now_ns() + 200'000);  // let the simulated hand move
+  }
+  g_counting.store(false);
+  EXPECT_EQ(g_allocations.load(), 0u) << "a haptic tick allocated";
+  EXPECT_EQ(rig.records.size(), 3200u);
+  // The counter itself works: an allocation while counting is seen.
+  g_counting.store(true);
+  auto* p = new int(3);
+  g_counting.store(false);
+  delete p;
+  EXPECT_EQ(g_allocations.load(), 1u);
+}
+
+TEST(HapticPipeline, PublishesSnapshotsWithIncreasingSequenceAndLimitedForce) {
+  Rig rig;
+  std::uint64_t last_seq = 0;
+  double max_force = 0.0;
+  std::uint32_t max_contacts = 0;
+  for (std::uint64_t i = 0; i < 2500; ++i) {
+    rig.pipe->tick(rig.clock.now_ns(), i);
+    rig.clock.sleep_until_ns(rig.clock.now_ns() + 1'000'000);
+    ASSERT_TRUE(rig.a.acquire());
+    const Snapshot& s = rig.a.front();
+    EXPECT_GT(s.seq, last_seq);
+    last_seq = s.seq;
+    EXPECT_LE(s.t_sample_ns, s.t_force_ns);
+    EXPECT_LE(s.t_force_ns, s.t_publish_ns);
+    max_force = std::max(max_force, norm(s.force_n));
+    max_contacts = std::max(max_contacts, s.contacts);
+    EXPECT_LE(norm(s.force_n), rig.dev.force->info().max_force_n + 1e-9);
+  }
+  // The scripted hand presses into the demo sphere after ~1 s: contact and a push-back force.
+  EXPECT_GE(max_contacts, 1u);
+  EXPECT_GT(max_force, 0.2);
+}
+
+TEST(HapticPipeline, UnpluggedDeviceGetsNoForceAndTheProxyFollowsTheLastSample) {
+  Rig rig;
+  for (std::uint64_t i = 0; i < 1500; ++i) {
+    rig.pipe->tick(rig.clock.now_ns(), i);
+    rig.clock.sleep_until_ns(rig.clock.now_ns() + 1'000'000);
+  }
+  ASSERT_NE(rig.dev.twin, nullptr);
+  rig.dev.twin->unplug();
+  rig.pipe->tick(rig.clock.now_ns(), 1500);
+  rig.pipe->tick(rig.clock.now_ns(), 1501);
+  ASSERT_TRUE(rig.a.acquire());
+  EXPECT_NE(rig.a.front().device_state, DeviceState::ok) << "an unplug is seen within a tick or two";
+  EXPECT_EQ(rig.a.front().force_n, (Vec3{}));
+}
+
+}  // namespace
+}  // namespace tactus::runtime

@@ -1,0 +1,78 @@
+// Both loops together (the haptic loop on its real-time thread, the render loop headless on its
+// own), run under TSan in CI: they share only triple buffers.
+#include "tactus/runtime/session.hpp"
+
+#include <gtest/gtest.h>
+
+#include "tactus/runtime/devices.hpp"
+#include "tactus/runtime/latency.hpp"
+
+namespace tactus::runtime {
+namespace {
+
+TEST(Session, BothLoopsRunAndMeasureEveryDistribution) {
+  Clock& clock = MonotonicClock::instance();
+  auto dev = open_devices(DeviceChoice{}, clock);
+  ASSERT_TRUE(dev.ok()) << dev.error().message;
+  SessionDevices sd;
+  sd.force = dev->force.get();
+  sd.mapping = dev->mapping;
+  sd.on_start = dev->on_start;
+  sd.truth = dev->truth;
+  SessionOptions opt;
+  opt.duration_s = 2.5;
+  opt.display = DisplayMode::headless;
+  opt.width = 64;
+  opt.height = 48;
+  opt.render_hz = 30;
+  opt.record_ticks = true;
+  opt.realtime.lock_memory = false;
+  std::atomic<bool> stop{false};
+  auto r = run_session(demo_scene(), sd, opt, clock, stop);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_TRUE(r->render_error.empty()) << r->render_error;
+  EXPECT_GT(r->haptic.ticks, 2000u);
+  EXPECT_GT(r->frames, 30u);
+  EXPECT_GT(r->motion_to_photon_ns.count(), 30u);
+  EXPECT_GT(r->input_to_force_ns.count(), 2000u);
+  EXPECT_EQ(r->ticks.size(), r->haptic.ticks);
+  EXPECT_LE(r->max_force_n, r->max_force_limit_n);
+  // Motion-to-photon is at least the age of the sample when the frame started and at most a few
+  // frames on this machine.
+  EXPECT_LT(r->motion_to_photon_ns.quantile(0.5), 200e6);
+  // The ground truth of the twin gives a transport delay: one haptic period for a reply read on
+  // the next tick, give or take the wake-up latency.
+  const auto d = motion_aligned_delay_ns(r->ticks);
+  ASSERT_TRUE(d.has_value());
+  EXPECT_GT(*d, 0.3e6);
+  EXPECT_LT(*d, 3e6);
+}
+
+TEST(Session, StopFlagEndsAnOpenEndedSession) {
+  Clock& clock = MonotonicClock::instance();
+  auto dev = open_devices(DeviceChoice{}, clock);
+  ASSERT_TRUE(dev.ok());
+  SessionDevices sd;
+  sd.force = dev->force.get();
+  sd.mapping = dev->mapping;
+  SessionOptions opt;
+  opt.duration_s = 0;  // until stopped
+  opt.display = DisplayMode::headless;
+  opt.width = 32;
+  opt.height = 32;
+  opt.realtime.lock_memory = false;
+  std::atomic<bool> stop{false};
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(800));
+    stop.store(true);
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  auto r = run_session(demo_scene(), sd, opt, clock, stop);
+  stopper.join();
+  ASSERT_TRUE(r.ok());
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(10));
+  EXPECT_GT(r->haptic.ticks, 100u);
+}
+
+}  // namespace
+}  // namespace tactus::runtime

@@ -1,4 +1,6 @@
 add_subdirectory(core)
 add_subdirectory(haptics)
 add_subdirectory(render)
-add_subdirectory(drivers)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/drivers/CMakeLists.txt)
+  add_subdirectory(drivers)
+endif()

@@ -1,6 +1,6 @@
-add_subdirectory(core)
-add_subdirectory(haptics)
-add_subdirectory(render)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/drivers/CMakeLists.txt)
-  add_subdirectory(drivers)
-endif()
+# Each area's Google Benchmark executables (bench_core, bench_haptics, ...).
+foreach(dir core haptics render drivers)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

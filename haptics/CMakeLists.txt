@@ -5,5 +5,7 @@ tactus_add_library(NAME haptics SOURCES
   src/world.cpp
   src/limiter.cpp
   src/stability.cpp
-  src/torus_path.cpp)
+  src/torus_path.cpp
+  src/replay.cpp
+  src/bench.cpp)
 target_link_libraries(tactus_haptics PUBLIC tactus::core)

@@ -4,6 +4,7 @@ tactus_add_test(NAME haptics_tests SOURCES
   hard_cases_test.cpp
   limiter_test.cpp
   stability_test.cpp
+  replay_test.cpp
   LIBS tactus::haptics)
 
 # Replaces global operator new to count allocations: its own executable.

@@ -1,0 +1,3 @@
+add_executable(bench_haptics haptics_bench.cpp)
+target_link_libraries(bench_haptics PRIVATE tactus::haptics benchmark::benchmark)
+tactus_set_warnings(bench_haptics)

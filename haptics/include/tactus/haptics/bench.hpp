@@ -1,0 +1,52 @@
+// `tactus bench haptics`: speed against error of the proxy on the scripted torus path, over mesh
+// sizes, float vs double geometry and BVH vs brute force.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "tactus/core/result.hpp"
+
+namespace tactus::haptics {
+
+struct BenchOptions {
+  double duration_s = 10.0;       // length of the scripted path (1 kHz ticks)
+  double rate_hz = 1000.0;
+  /// Torus ring × tube segments; triangles = 2·ring·tube. Default: 600, 134,754, 1,000,000.
+  std::vector<std::pair<int, int>> meshes{{30, 10}, {607, 111}, {1000, 500}};
+  double brute_budget_s = 5.0;    // wall time one brute-force run may take (it stops there)
+  bool brute_force = true;
+  bool floats = true;
+};
+
+struct BenchRow {
+  std::size_t triangles = 0;
+  bool use_float = false;
+  bool bvh = true;
+  std::uint64_t ticks = 0;          // ticks run (a brute-force run may stop at its budget)
+  std::uint64_t planned_ticks = 0;
+  std::uint64_t contact_ticks = 0;
+  double mean_constraints = 0.0;    // active constraints per contact tick
+  double median_us = 0.0, p99_us = 0.0, max_us = 0.0, mean_us = 0.0;
+  double max_err_n = 0.0, rms_err_n = 0.0;      // against the double-precision run on the same mesh
+  double facet_max_err_n = 0.0, facet_rms_err_n = 0.0;  // against the double run on the finest mesh
+  double build_ms = 0.0;
+  double bvh_bytes_per_triangle = 0.0;       // nodes + index
+  double geometry_bytes_per_triangle = 0.0;  // packed triangles used by the queries
+  int bvh_depth = 0;
+};
+
+struct BenchReport {
+  std::vector<BenchRow> rows;
+  double timer_overhead_ns = 0.0;  // median cost of one pair of clock reads, included in the tick times
+  std::size_t finest_triangles = 0;
+};
+
+/// Runs every case; `progress` (may be empty) gets one line per finished case.
+[[nodiscard]] Result<BenchReport> run_haptics_bench(const BenchOptions& options,
+                                                    const std::function<void(const std::string&)>& progress = {});
+
+}  // namespace tactus::haptics

@@ -1,0 +1,115 @@
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "helpers.hpp"
+#include "tactus/haptics/bench.hpp"
+#include "tactus/haptics/replay.hpp"
+
+namespace tactus::haptics {
+namespace {
+
+using test::material;
+using test::object;
+using test::scene_with;
+using test::world_or_die;
+
+Result<std::vector<PathPoint>> parse(const std::string& text) {
+  std::istringstream in(text);
+  return parse_path_csv(in, "path.csv");
+}
+
+TEST(PathCsv, ParsesColumnsInAnyOrder) {
+  auto p = parse("z, t,x,y\r\n0.5,0,1,2\n\n0.25,0.1,1.5,2.5\n");
+  ASSERT_TRUE(p.ok()) << p.error().message;
+  ASSERT_EQ(p->size(), 2u);
+  EXPECT_EQ((*p)[1].t_s, 0.1);
+  EXPECT_EQ((*p)[1].position_m, (Vec3{1.5, 2.5, 0.25}));
+}
+
+TEST(PathCsv, ErrorsNameLineAndColumn) {
+  auto bad_number = parse("t,x,y,z\n0,0,0,0\n0.001,0,abc,0\n");
+  ASSERT_FALSE(bad_number.ok());
+  EXPECT_EQ(bad_number.error().message, "path.csv:3: column 3 (y): 'abc' is not a number");
+  auto short_row = parse("t,x,y,z\n0,0,0\n");
+  ASSERT_FALSE(short_row.ok());
+  EXPECT_EQ(short_row.error().message, "path.csv:2: 3 columns, the header has 4");
+  auto backwards = parse("t,x,y,z\n0,0,0,0\n0,1,0,0\n");
+  ASSERT_FALSE(backwards.ok());
+  EXPECT_NE(backwards.error().message.find("path.csv:3: column 1 (t): time 0 does not increase"), std::string::npos)
+      << backwards.error().message;
+  auto missing = parse("t,x,y\n0,0,0\n");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().message, "path.csv:1: header has no column 'z'; expected the columns t,x,y,z");
+  auto unknown = parse("t,x,y,z,w\n");
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_EQ(unknown.error().message, "path.csv:1: column 5: unknown header 'w'; expected the columns t,x,y,z");
+  auto nan = parse("t,x,y,z\n0,nan,0,0\n");
+  ASSERT_FALSE(nan.ok());
+  EXPECT_EQ(nan.error().message, "path.csv:2: column 2 (x): 'nan' is not finite");
+  EXPECT_FALSE(parse("").ok());
+  EXPECT_EQ(parse("t,x,y,z\n").error().message, "path.csv: no data rows after the header");
+}
+
+TEST(Replay, OneRowPerTickInterpolatedAndDeterministic) {
+  auto p = parse("t,x,y,z\n0,0,0.05,0\n0.1,0,-0.01,0\n");
+  ASSERT_TRUE(p.ok());
+  EXPECT_EQ(replay_tick_count(*p, 1000.0), 101u);
+  EXPECT_EQ(replay_tick_count(*p, 250.0), 26u);
+  std::string first_trace;
+  for (int run = 0; run < 2; ++run) {
+    auto w = world_or_die(scene_with(object("floor", make_plane(1, 1), material(500)), 0.0));
+    std::ostringstream out;
+    const auto s = replay(w, *p, 1000.0, out);
+    EXPECT_EQ(s.ticks, 101u);
+    EXPECT_NEAR(s.max_force_n, 5.0, 1e-6);
+    EXPECT_EQ(s.contact_ticks, 17u);  // y < 0 from t = 0.084 s (ticks 84..100 with the surface tick)
+    EXPECT_LE(s.tick_ns_median, s.tick_ns_p99);
+    EXPECT_LE(s.tick_ns_p99, s.tick_ns_max);
+    std::istringstream lines(out.str());
+    std::string line, trace_without_times;
+    std::getline(lines, line);
+    EXPECT_EQ(line, trace_header());
+    int rows = 0;
+    while (std::getline(lines, line)) {
+      ++rows;
+      trace_without_times += line.substr(0, line.rfind(',')) + "\n";  // all but tick_ns
+      if (rows == 51) {
+        EXPECT_EQ(line.substr(0, 24), "0.050000000,0,0.02,0,0,0");
+      }
+    }
+    EXPECT_EQ(rows, 101);
+    if (run == 0) {
+      first_trace = trace_without_times;
+    } else {
+      EXPECT_EQ(trace_without_times, first_trace);
+    }
+  }
+}
+
+TEST(HapticsBench, QuickRunReportsEveryCaseAndMeetsItsOwnInvariants) {
+  BenchOptions o;
+  o.duration_s = 1.5;  // contact begins near t = 0.88 s
+  o.meshes = {{30, 10}, {60, 20}};
+  o.brute_budget_s = 2.0;
+  auto r = run_haptics_bench(o);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_EQ(r->rows.size(), 8u);
+  EXPECT_EQ(r->finest_triangles, 2400u);
+  for (const auto& row : r->rows) {
+    EXPECT_GT(row.contact_ticks, 50u);
+    EXPECT_LE(row.median_us, row.p99_us);
+    EXPECT_LE(row.p99_us, row.max_us);
+    EXPECT_LE(row.bvh_bytes_per_triangle, 64.0);
+    if (!row.use_float) {
+      EXPECT_LT(row.max_err_n, 1e-9) << "brute force and BVH find the same contacts";
+    } else {
+      EXPECT_LT(row.max_err_n, 1e-3);
+    }
+  }
+  // The coarse torus feels measurably different from the finer one.
+  EXPECT_GT(r->rows[0].facet_rms_err_n, 10 * r->rows[4].facet_rms_err_n + 1e-6);
+}
+
+}  // namespace
+}  // namespace tactus::haptics

@@ -12,7 +12,9 @@ tactus_add_library(NAME render SOURCES
   src/reference.cpp
   src/stereo.cpp
   src/offscreen.cpp
-  src/adaptive.cpp)
+  src/adaptive.cpp
+  src/bench.cpp
+  src/bench_scenes.cpp)
 target_link_libraries(tactus_render
   PUBLIC tactus::core glm::glm
   PRIVATE PkgConfig::EPOXY PkgConfig::EGL PkgConfig::STB glfw meshoptimizer::meshoptimizer)

@@ -1,0 +1,47 @@
+// Measuring the renderer: frame timing with glFinish, and a bare draw (same mesh, same generated
+// shader, one glDrawElements and nothing else) to measure the renderer's own overhead against.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "tactus/core/result.hpp"
+#include "tactus/core/scene.hpp"
+
+namespace tactus::render {
+
+struct FrameTiming {
+  double median_ms = 0.0;
+  double p99_ms = 0.0;
+  double mean_ms = 0.0;
+  int frames = 0;
+};
+
+/// Runs `frame` (which must draw one frame) `warmup` times untimed, then `frames` times, each
+/// followed by glFinish; the time of each is taken on the monotonic clock.
+[[nodiscard]] FrameTiming time_frames(const std::function<void()>& frame, int warmup, int frames);
+[[nodiscard]] FrameTiming summarise_ms(std::vector<double> samples_ms);
+
+class BareDraw {
+ public:
+  /// Uploads object `object_index` of `scene` (full detail) with the program SceneRenderer would use
+  /// for `shading` (flat, gouraud or phong); uniforms are set once here.
+  [[nodiscard]] static Result<BareDraw> create(const Scene& scene, std::size_t object_index, Shading shading,
+                                               const Camera& camera, int width, int height);
+  BareDraw(BareDraw&&) noexcept;
+  BareDraw& operator=(BareDraw&&) noexcept;
+  BareDraw(const BareDraw&) = delete;
+  BareDraw& operator=(const BareDraw&) = delete;
+  ~BareDraw();
+  /// Clear + one draw call into the bound framebuffer.
+  void draw() noexcept;
+
+  struct Impl;  // opaque
+
+ private:
+  explicit BareDraw(std::unique_ptr<Impl> impl) noexcept;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace tactus::render

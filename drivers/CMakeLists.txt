@@ -19,6 +19,8 @@ target_link_libraries(tactus_drivers
   PUBLIC tactus::core
   PRIVATE PkgConfig::LIBUSB PkgConfig::HIDAPI PkgConfig::LIBEVDEV PkgConfig::LIBUDEV)
 
+add_subdirectory(fuzz)
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hid/CMakeLists.txt)
   add_subdirectory(hid)
 endif()

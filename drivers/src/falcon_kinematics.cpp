@@ -28,6 +28,13 @@ bool solve3(const Mat3& a, const Vec3& b, Vec3& x) noexcept {
   return is_finite(x);
 }
 
+Kinematics::Kinematics(const Geometry& g) noexcept : g_(g) {
+  for (std::size_t i = 0; i < 3; ++i) {
+    cos_phi_[i] = std::cos(g_.arm_phi_rad[i]);
+    sin_phi_[i] = std::sin(g_.arm_phi_rad[i]);
+  }
+}
+
 double Kinematics::encoder_to_angle(std::int16_t counts) const noexcept {
   return g_.theta_at_zero_counts_rad + kTwoPi * g_.capstan_ratio * counts / g_.encoder_counts_per_motor_rev;
 }
@@ -41,15 +48,15 @@ std::int16_t Kinematics::angle_to_encoder(double theta_rad) const noexcept {
 
 bool Kinematics::inverse_mech(const Vec3& p, Angles& theta) const noexcept {
   const double a = g_.a, b = g_.b, c = g_.c, d = g_.d, e = g_.e;
-  for (int i = 0; i < 3; ++i) {
-    const double cphi = std::cos(g_.arm_phi_rad[i]);
-    const double sphi = std::sin(g_.arm_phi_rad[i]);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const double cphi = cos_phi_[i];
+    const double sphi = sin_phi_[i];
     const double pu = -g_.r + cphi * p.x + sphi * p.y;
     const double pv = -(g_.s - cphi * p.y + sphi * p.x);
     const double pw = p.z;
     const double cos3 = (pv + g_.f) / b;
     if (!(cos3 >= -1.0 && cos3 <= 1.0)) return false;
-    const double s3 = std::sin(std::acos(cos3));
+    const double s3 = std::sqrt(1.0 - cos3 * cos3);  // sin(acos(c)), acos in [0, π]
     const double common = pw * pw + pu * pu + 2 * c * pu + a * a + c * c - d * d - e * e - b * b * s3 * s3 -
                           2 * b * e * s3 - 2 * b * d * s3 - 2 * d * e;
     const double l0 = common - 2 * a * pu - 2 * a * c;

@@ -213,7 +213,7 @@ HidDecode GenericGloveDecoder::decode(std::span<const std::uint8_t> report, Hand
   for (const auto& a : axes_) {
     if (!a.ref.matches(report)) continue;
     const std::int32_t v = a.ref.read(report);
-    float t = static_cast<float>(static_cast<double>(v - a.min) / static_cast<double>(a.max - a.min));
+    float t = static_cast<float>((static_cast<double>(v) - a.min) / (static_cast<double>(a.max) - a.min));
     t = std::clamp(t, 0.0f, 1.0f);
     if (a.invert) t = 1.0f - t;
     auto& fl = pose.flexion[static_cast<std::size_t>(a.finger)];

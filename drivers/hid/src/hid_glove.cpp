@@ -77,6 +77,11 @@ HidPoll HidGloveDriver::poll_once() noexcept {
       lost_since_ns_ = now;
       last_reopen_ns_ = now;
       set_state(DeviceState::lost);
+      // An invalid pose supersedes the last good one, so no pose from before the loss is read
+      // as new after a reconnect.
+      pose_.valid = false;
+      pose_.t_ns = now;
+      published_.write(pose_);
       return HidPoll::lost;
   }
   bump(counters_.reports);
@@ -114,7 +119,7 @@ void HidGloveDriver::stop() noexcept {
 bool HidGloveDriver::read(HandPose& out) noexcept {
   const DeviceState st = state();
   if (st == DeviceState::lost || st == DeviceState::error) return false;
-  if (!published_.acquire()) return false;
+  if (!published_.acquire() || !published_.front().valid) return false;
   out = published_.front();
   return true;
 }

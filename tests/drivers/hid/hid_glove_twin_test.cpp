@@ -137,6 +137,7 @@ TEST(FiveDtTwin, UnplugIsReportedWithinOneReadAndReplugResumes) {
   HandPose p;
   for (int i = 0; i < 10; ++i) ASSERT_EQ(rig.driver->poll_once(), HidPoll::pose);
   ASSERT_TRUE(rig.driver->read(p));
+  ASSERT_EQ(rig.driver->poll_once(), HidPoll::pose);  // published, not yet read
   rig.twin->unplug();
   EXPECT_EQ(rig.driver->poll_once(), HidPoll::lost);
   EXPECT_EQ(rig.driver->state(), DeviceState::lost);
@@ -149,6 +150,7 @@ TEST(FiveDtTwin, UnplugIsReportedWithinOneReadAndReplugResumes) {
   EXPECT_EQ(rig.driver->state(), DeviceState::lost);
   rig.twin->replug();
   EXPECT_EQ(rig.driver->poll_once(), HidPoll::reconnected);
+  EXPECT_FALSE(rig.driver->read(p)) << "nothing from before the unplug reads as new";
   EXPECT_EQ(rig.driver->poll_once(), HidPoll::pose);
   EXPECT_EQ(rig.driver->state(), DeviceState::ok);
   ASSERT_TRUE(rig.driver->read(p));

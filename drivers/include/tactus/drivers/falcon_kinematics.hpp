@@ -40,7 +40,7 @@ struct Mat3 {
 
 class Kinematics {
  public:
-  explicit Kinematics(const Geometry& g = {}) noexcept : g_(g) {}
+  explicit Kinematics(const Geometry& g = {}) noexcept;
   [[nodiscard]] const Geometry& geometry() const noexcept { return g_; }
 
   [[nodiscard]] double encoder_to_angle(std::int16_t counts) const noexcept;
@@ -68,6 +68,7 @@ class Kinematics {
  private:
   bool inverse_mech(const Vec3& p_mech_mm, Angles& theta) const noexcept;
   Geometry g_;
+  std::array<double, 3> cos_phi_{}, sin_phi_{};
 };
 
 /// Solves A x = b for 3x3 A (Cramer's rule). False when A is singular.

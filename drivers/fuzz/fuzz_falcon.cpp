@@ -1,0 +1,33 @@
+// Fuzz target: the Falcon's FTDI stripping, frame assembly, reply/command decoding and the forward
+// kinematics of whatever encoder values a frame carries.
+#include <cmath>
+#include <cstdlib>
+
+#include "tactus/drivers/falcon_kinematics.hpp"
+#include "tactus/drivers/falcon_protocol.hpp"
+
+using namespace tactus::drivers::falcon;
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  static const Kinematics kin;
+  std::array<std::uint8_t, 8192> stripped{};
+  const std::size_t n = strip_ftdi_status(std::span(data, size), stripped);
+  FrameAssembler a;
+  a.push(std::span(stripped).first(n), [](const Frame& f) {
+    Reply r;
+    if (decode_reply(f, r)) {
+      if (encode_reply(r) != f) std::abort();  // a decoded frame re-encodes to the same bytes
+      const Angles th{kin.encoder_to_angle(r.encoder[0]), kin.encoder_to_angle(r.encoder[1]),
+                      kin.encoder_to_angle(r.encoder[2])};
+      tactus::Vec3 p;
+      if (kin.forward(th, p) && !tactus::is_finite(p)) std::abort();
+    }
+    Command c;
+    if (decode_command(f, c) && encode_command(c) != f) std::abort();
+  });
+  if (size >= kFrameBytes) {
+    Reply r;
+    (void)decode_reply(std::span<const std::uint8_t, kFrameBytes>(data, kFrameBytes), r);
+  }
+  return 0;
+}

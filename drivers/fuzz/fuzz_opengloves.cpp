@@ -1,0 +1,30 @@
+// Fuzz target: the OpenGloves line assembler, alpha line decoder and force line decoder.
+#include <cstdlib>
+#include <string_view>
+
+#include "tactus/drivers/opengloves_protocol.hpp"
+
+using namespace tactus::drivers::opengloves;
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  LineAssembler a;
+  a.push(std::span(data, size), [](std::string_view line) {
+    Sample s;
+    const DecodeResult r = decode_line(line, 1023, s);
+    if (r.ok()) {
+      for (auto c : s.curl)
+        if (c < 0 || c > 1023) std::abort();
+      std::array<char, 512> buf{};
+      const std::size_t n = encode_line(s, buf);
+      Sample back;
+      if (n == 0 || !decode_line(std::string_view(buf.data(), n), 1023, back).ok() || !(back == s)) std::abort();
+    } else if (r.position > line.size()) {
+      std::abort();
+    }
+    ForceCommand f{};
+    if (decode_force(line, f))
+      for (auto v : f)
+        if (v > kMaxForce) std::abort();
+  });
+  return 0;
+}

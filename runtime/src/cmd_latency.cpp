@@ -23,6 +23,7 @@ struct LatencyFlags {
   SessionFlags session;
   std::filesystem::path csv, trace_events, svg;
   bool vs_cyclictest = false;
+  double stall_render_ms = 0.0;
 };
 
 void row(const char* name, const Histogram& h, const char* budget, bool ok) {
@@ -51,6 +52,8 @@ int latency_command(const LatencyFlags& lf) {
     opts->display = runtime::DisplayMode::headless;
   }
   opts->record_ticks = true;
+  opts->render_stall_ms = lf.stall_render_ms;
+  opts->render_stall_at_s = f.duration_s / 2;
   const auto& stop = runtime::install_stop_signals();
   Clock& clock = MonotonicClock::instance();
   auto devices = runtime::open_devices(device_choice(f), clock);
@@ -156,6 +159,8 @@ void add_latency_command(CLI::App& app, int& exit_code) {
   sub->add_option("--csv", flags->csv, "Per-tick samples as CSV");
   sub->add_option("--trace-events", flags->trace_events, "Timeline as trace-event JSON (Perfetto, chrome://tracing)");
   sub->add_option("--svg", flags->svg, "Histogram of period error and tick compute time as SVG");
+  sub->add_option("--stall-render", flags->stall_render_ms, "Fault: stall the render loop once for MS milliseconds, mid-run")
+      ->check(CLI::Range(0.0, 10000.0));
   sub->add_flag("--vs-cyclictest", flags->vs_cyclictest, "Also run cyclictest (rt-tests) and print it beside ours");
   sub->callback([flags, &exit_code] { exit_code = latency_command(*flags); });
 }

@@ -117,7 +117,14 @@ void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, Tr
     }
     renderer->draw(camera, w, h, overlay);
   };
+  const std::int64_t loop_start = clock.now_ns();
+  bool stalled_once = false;
   while (!shared.stop.load(std::memory_order_acquire)) {
+    if (opt.render_stall_ms > 0 && !stalled_once &&
+        clock.now_ns() - loop_start >= static_cast<std::int64_t>(opt.render_stall_at_s * 1e9)) {
+      stalled_once = true;
+      clock.sleep_until_ns(clock.now_ns() + static_cast<std::int64_t>(opt.render_stall_ms * 1e6));
+    }
     if (window) {
       window->poll_events();
       if (window->should_close()) {

@@ -45,6 +45,10 @@ struct SessionOptions {
   std::int64_t watchdog_ns = 5'000'000;  // a tick running longer than this gets its force zeroed
   bool record_ticks = false;        // keep a per-tick record (for --csv / traces)
   std::function<void(const std::string&)> status_line;  // called ~2×/s with a human status line
+  /// Fault injection: the render loop stalls for `render_stall_ms` once, `render_stall_at_s` after
+  /// it starts (tests and `tactus latency --stall-render`).
+  double render_stall_at_s = 0.0;
+  double render_stall_ms = 0.0;
 };
 
 /// One haptic tick as recorded for traces (fixed size, preallocated).

@@ -1,0 +1,194 @@
+// Faults survived end to end: the force device unplugged and replugged mid-run, garbage from the
+// device, the render loop stalled, an overrunning tick. Each checks what a user would feel or see.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
+
+#include "tactus/drivers/falcon.hpp"
+#include "tactus/runtime/devices.hpp"
+#include "tactus/runtime/haptic_pipeline.hpp"
+#include "tactus/runtime/session.hpp"
+#include "tactus/sim/falcon_twin.hpp"
+
+namespace tactus::runtime {
+namespace {
+
+struct FaultRun {
+  OpenedDevices dev;
+  SessionDevices sd;
+  SessionOptions opt;
+  std::int64_t t_start_ns = 0;
+
+  explicit FaultRun(double duration_s) {
+    auto d = open_devices(DeviceChoice{}, MonotonicClock::instance());
+    EXPECT_TRUE(d.ok()) << d.error().message;
+    dev = std::move(d).value();
+    sd.force = dev.force.get();
+    sd.mapping = dev.mapping;
+    sd.reconnect = dev.reconnect;
+    sd.truth = dev.truth;
+    sd.on_start = [this] {
+      t_start_ns = MonotonicClock::instance().now_ns();
+      if (dev.on_start) dev.on_start();
+    };
+    opt.duration_s = duration_s;
+    opt.display = DisplayMode::headless;
+    opt.width = 64;
+    opt.height = 48;
+    opt.render_hz = 30;
+    opt.record_ticks = true;
+    opt.realtime.lock_memory = false;
+  }
+  Result<SessionReport> run(const std::function<void(FaultRun&)>& script) {
+    std::atomic<bool> stop{false};
+    std::thread faults([&] { script(*this); });
+    auto r = run_session(demo_scene(), sd, opt, MonotonicClock::instance(), stop);
+    faults.join();
+    return r;
+  }
+  // Sleeps until `s` seconds after the haptic loop started.
+  void at(double s) const {
+    while (t_start_ns == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    const auto target = t_start_ns + static_cast<std::int64_t>(s * 1e9);
+    while (MonotonicClock::instance().now_ns() < target) std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  [[nodiscard]] std::int64_t ns(double s) const { return t_start_ns + static_cast<std::int64_t>(s * 1e9); }
+};
+
+TEST(Faults, UnpluggedForceDeviceGetsZeroForceWithinOneTickAndReplugResumes) {
+  FaultRun fr(5.0);
+  std::int64_t t_unplug = 0, t_replug = 0;
+  auto r = fr.run([&](FaultRun& f) {
+    f.at(1.8);  // pressing into the sphere by now
+    t_unplug = MonotonicClock::instance().now_ns();
+    f.dev.twin->unplug();
+    f.at(2.8);
+    t_replug = MonotonicClock::instance().now_ns();
+    f.dev.twin->replug();
+  });
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  const auto& ticks = r->ticks;
+  double force_before = 0.0;
+  std::size_t lost = 0, resumed_ok = 0;
+  for (const auto& t : ticks) {
+    if (t.t_wake_ns < t_unplug) force_before = std::max(force_before, norm(t.force_n));
+    // One tick may have been in flight at the unplug; every tick woken after that sends nothing.
+    if (t.t_wake_ns > t_unplug + 1'100'000 && t.t_wake_ns < t_replug) {
+      EXPECT_EQ(t.force_n, (Vec3{})) << "force while unplugged at t=" << (t.t_wake_ns - fr.t_start_ns) / 1e6 << " ms";
+      EXPECT_NE(t.state, DeviceState::ok);
+      ++lost;
+    }
+    if (t.t_wake_ns > t_replug && t.state == DeviceState::ok) ++resumed_ok;
+  }
+  EXPECT_GT(force_before, 0.2) << "the hand was pressing before the unplug";
+  EXPECT_GT(lost, 800u);
+  EXPECT_GT(resumed_ok, 500u) << "replug resumes the device";
+  // Rendering went on while the device was lost.
+  std::size_t frames_while_lost = 0;
+  for (const auto& f : r->frames_log) frames_while_lost += f.t_start_ns > t_unplug && f.t_start_ns < t_replug;
+  EXPECT_GT(frames_while_lost, 15u);
+  EXPECT_LE(r->max_force_n, r->max_force_limit_n);
+}
+
+TEST(Faults, GarbageFromTheDeviceIsRejectedWithoutAForceSpike) {
+  FaultRun fr(3.5);
+  auto r = fr.run([&](FaultRun& f) {
+    f.at(1.8);
+    f.dev.twin->inject_garbage(300);
+  });
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  auto* falcon = dynamic_cast<drivers::FalconDevice*>(fr.dev.force.get());
+  ASSERT_NE(falcon, nullptr);
+  EXPECT_GT(falcon->stats().garbage_bytes + falcon->stats().bad_frames + falcon->stats().missed_replies, 0u)
+      << "the garbage was seen and counted";
+  const double rate_limit = fr.dev.force->info().max_force_rate_n_per_s;
+  for (std::size_t i = 1; i < r->ticks.size(); ++i) {
+    const double dt = static_cast<double>(r->ticks[i].t_wake_ns - r->ticks[i - 1].t_wake_ns) * 1e-9;
+    const double jump = norm(r->ticks[i].force_n - r->ticks[i - 1].force_n);
+    ASSERT_LE(jump, rate_limit * std::max(dt, 1e-3) * 1.01 + 1e-9) << "force spike at tick " << i;
+  }
+  EXPECT_LE(r->max_force_n, r->max_force_limit_n);
+}
+
+TEST(Faults, StalledRenderLoopDoesNotDisturbTheHapticLoop) {
+  FaultRun fr(3.0);
+  fr.opt.render_stall_at_s = 1.0;
+  fr.opt.render_stall_ms = 500;
+  auto r = fr.run([](FaultRun&) {});
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  // A render gap of ~500 ms exists...
+  std::int64_t max_frame_gap = 0;
+  for (std::size_t i = 1; i < r->frames_log.size(); ++i)
+    max_frame_gap = std::max(max_frame_gap, r->frames_log[i].t_start_ns - r->frames_log[i - 1].t_start_ns);
+  EXPECT_GT(max_frame_gap, 450'000'000);
+  // ...while the haptic loop kept its period throughout: ~1 tick per ms, no long gap.
+  std::size_t in_window = 0;
+  std::int64_t max_tick_gap = 0;
+  for (std::size_t i = 1; i < r->ticks.size(); ++i) {
+    const auto& t = r->ticks[i];
+    max_tick_gap = std::max(max_tick_gap, t.t_wake_ns - r->ticks[i - 1].t_wake_ns);
+    in_window += t.t_wake_ns > fr.ns(1.1) && t.t_wake_ns < fr.ns(1.4);
+  }
+  EXPECT_GT(in_window, 270u);
+  EXPECT_LT(max_tick_gap, 20'000'000) << "a haptic tick waited for the render loop";
+}
+
+// A device whose read takes longer than the watchdog budget (a stuck transfer).
+class SlowDevice final : public ForceDevice {
+ public:
+  explicit SlowDevice(ManualClock& c) : clock_(c) { info_.max_force_n = 10; info_.stale_after_ns = 50'000'000; }
+  bool read(DeviceSample& out) noexcept override {
+    clock_.advance_ns(read_cost_ns);
+    out.t_ns = clock_.now_ns();
+    out.position_m = position;
+    out.valid = true;
+    ++out.seq;
+    return true;
+  }
+  [[nodiscard]] DeviceState state() const noexcept override { return DeviceState::ok; }
+  [[nodiscard]] const DeviceInfo& info() const noexcept override { return info_; }
+  bool write_force(const Vec3& f) noexcept override {
+    last_force = f;
+    return true;
+  }
+  std::int64_t read_cost_ns = 10'000;
+  Vec3 position{0.0, 0.08, 0.0};
+  Vec3 last_force;
+
+ private:
+  ManualClock& clock_;
+  DeviceInfo info_;
+};
+
+TEST(Faults, WatchdogZeroesTheForceOfAnOverrunningTick) {
+  ManualClock clock(1'000'000'000);
+  SlowDevice dev(clock);
+  auto world = haptics::HapticWorld::build(demo_scene(), {});
+  ASSERT_TRUE(world.ok());
+  TripleBuffer<Snapshot> a, b;
+  HapticPipeline pipe(std::move(world).value(), &dev, DeviceMapping{}, clock, 1e-3, 5'000'000, a, b, nullptr);
+  std::uint64_t i = 0;
+  // Above the sphere, then 5 mm into its top (y = 0.05), long enough for the limiter's ramp-in.
+  for (; i < 200; ++i) {
+    pipe.tick(clock.now_ns(), i);
+    clock.advance_ns(1'000'000);
+  }
+  dev.position = {0.0, 0.045, 0.0};
+  for (; i < 1500; ++i) {
+    pipe.tick(clock.now_ns(), i);
+    clock.advance_ns(1'000'000);
+  }
+  ASSERT_GT(norm(dev.last_force), 1.0) << "pressing 5 mm into an 800 N/m sphere";
+  dev.read_cost_ns = 6'000'000;  // this tick's device read takes 6 ms
+  pipe.tick(clock.now_ns(), i++);
+  EXPECT_EQ(dev.last_force, (Vec3{})) << "the overrunning tick sent zero force";
+  EXPECT_EQ(pipe.watchdog_trips, 1u);
+  dev.read_cost_ns = 10'000;
+  clock.advance_ns(1'000'000);
+  pipe.tick(clock.now_ns(), i++);
+  EXPECT_GT(norm(dev.last_force), 0.0) << "the next on-time tick renders force again";
+}
+
+}  // namespace
+}  // namespace tactus::runtime

@@ -146,8 +146,8 @@ Result<BenchReport> run_haptics_bench(const BenchOptions& o, const std::function
       report.finest_triangles = runs[0].row.triangles;
       finest_row = report.rows.size();
     }
+    for (Run& r : runs) errors_against(r.forces, runs[0].forces, r.row.max_err_n, r.row.rms_err_n);
     for (Run& r : runs) {
-      errors_against(r.forces, runs[0].forces, r.row.max_err_n, r.row.rms_err_n);
       if (progress) progress(describe_row(r.row));
       report.rows.push_back(r.row);
       row_forces.push_back(std::move(r.forces));

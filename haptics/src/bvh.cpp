@@ -242,6 +242,16 @@ bool sweep_triangle(const PackedTriangle<T>& tri, const V3<T>& p, const V3<T>& d
   if (h0 > top && h1 > top) return false;
   if (h0 < -tol && h1 < -tol) return false;
   const T dlen2 = dot(d, d);
+  {
+    // Bounding-sphere reject: the triangle's circumsphere about its centroid against the sphere
+    // swept over the motion (cheaper than the exact tests below, and most candidates fail it).
+    const V3<T> c = tri.v0 + (tri.e1 + tri.e2) * (T(1) / T(3));
+    const V3<T> c0 = tri.v0 - c, c1 = c0 + tri.e1, c2 = c0 + tri.e2;
+    const T rho2 = std::max({dot(c0, c0), dot(c1, c1), dot(c2, c2)});
+    const V3<T> m = p + d * T(0.5) - c;
+    const T reach = std::sqrt(rho2) + top + T(0.5) * std::sqrt(dlen2);
+    if (dot(m, m) > reach * reach) return false;
+  }
   if (h0 >= -tol && h0 <= top) {
     T wa, wb, wc;
     const V3<T> v1 = tri.v0 + tri.e1, v2 = tri.v0 + tri.e2;

@@ -5,6 +5,7 @@ tactus_add_test(NAME render_tests SOURCES
   shader_gen_test.cpp
   mesh_prep_test.cpp
   adaptive_test.cpp
+  balance_test.cpp
   LIBS tactus::render)
 
 tactus_add_test(NAME render_gl_tests SOURCES

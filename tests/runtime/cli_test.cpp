@@ -7,7 +7,9 @@
 #define STB_IMAGE_IMPLEMENTATION
 #include <stb/stb_image.h>
 
+#include <algorithm>
 #include <array>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -80,6 +82,37 @@ TEST(Cli, HelpExitsZero) {
   const RunResult r = run("run --help");
   EXPECT_EQ(r.status, 0);
   EXPECT_NE(r.out.find("--duration"), std::string::npos);
+}
+
+TEST(Cli, CtrlCWhileTracingLosesNothing) {
+  const auto out = std::filesystem::temp_directory_path() / ("tactus_sigint_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(out);
+  // An open-ended run, interrupted by SIGINT after 2.5 s as Ctrl-C would.
+  const std::string args = "run --sim --headless --duration 0 --width 64 --height 48 --out " + out.string() +
+                           " --trace " + (out / "trace.csv").string();
+  const std::string cmd = "timeout --preserve-status -s INT 2.5 " + std::string(TACTUS_EXE) + " " + args + " >/dev/null 2>&1";
+  const int st = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(st));
+  EXPECT_EQ(WEXITSTATUS(st), 0) << "a clean stop on SIGINT";
+  std::ifstream trace(out / "trace.csv");
+  ASSERT_TRUE(trace.good()) << "the trace was written";
+  std::string line, last;
+  std::size_t rows = 0;
+  std::getline(trace, line);
+  EXPECT_EQ(line.rfind("t,device_x,device_y,device_z,proxy_x", 0), 0u) << line;
+  while (std::getline(trace, line)) {
+    ++rows;
+    last = line;
+  }
+  EXPECT_GT(rows, 1000u) << "every tick of the ~2 s run is there";
+  EXPECT_EQ(std::count(last.begin(), last.end(), ','), 12) << "the last row is complete: " << last;
+  std::ifstream jf(out / "run.json");
+  ASSERT_TRUE(jf.good());
+  const auto j = nlohmann::json::parse(jf);
+  EXPECT_EQ(j.at("haptic_ticks").get<std::size_t>(), rows) << "the trace has every tick the report counted";
+  EXPECT_TRUE(std::filesystem::exists(out / "frame.png"));
+  EXPECT_FALSE(std::filesystem::exists(out / "trace.csv.tmp"));
+  std::filesystem::remove_all(out);
 }
 
 TEST(Slice, HeadlessRunWritesLitSphereAndNearKilohertzReport) {

@@ -8,7 +8,20 @@ void add_session_flags(CLI::App& sub, SessionFlags& f, double default_duration_s
   f.duration_s = default_duration_s;
   sub.add_option("--scene", f.scene, "Scene file (JSON); default: the built-in demo")->check(CLI::ExistingFile);
   sub.add_flag("--sim", f.sim, "Simulated devices (the default when no --device is given)");
-  sub.add_option("--device", f.device, "Force device: falcon or sim")->check(CLI::IsMember({"falcon", "sim"}));
+  sub.add_option("--device", f.device, "Force device: sim, falcon, or evdev:/dev/input/eventN (FF joystick)")
+      ->check([](const std::string& v) {
+        return v == "sim" || v == "falcon" || (v.rfind("evdev:", 0) == 0 && v.size() > 6)
+                   ? std::string()
+                   : std::string("expected sim, falcon or evdev:PATH, got '" + v + "'");
+      });
+  sub.add_option("--glove", f.glove,
+                 "Glove: none, sim (simulated 5DT), 5dt, or opengloves:/dev/ttyUSB0 (default: sim with "
+                 "simulated devices, none with real ones)")
+      ->check([](const std::string& v) {
+        return v == "none" || v == "sim" || v == "5dt" || (v.rfind("opengloves:", 0) == 0 && v.size() > 11)
+                   ? std::string()
+                   : std::string("expected none, sim, 5dt or opengloves:TTY, got '" + v + "'");
+      });
   sub.add_option("--firmware", f.firmware, "Firmware image for --device falcon")->check(CLI::ExistingFile);
   sub.add_flag("--headless", f.headless, "Render offscreen (EGL) even when a display exists");
   sub.add_flag("--window", f.window, "Require a window");
@@ -64,6 +77,7 @@ Result<runtime::SessionOptions> session_options(const SessionFlags& f) {
 runtime::DeviceChoice device_choice(const SessionFlags& f) {
   runtime::DeviceChoice c;
   c.force = f.device.empty() ? "sim" : f.device;
+  c.glove = !f.glove.empty() ? f.glove : (c.force == "sim" ? "sim" : "none");
   c.firmware = f.firmware;
   c.inject_latency_ns = static_cast<std::int64_t>(std::llround(f.inject_latency_ms * 1e6));
   return c;

@@ -19,6 +19,7 @@ struct SessionFlags {
   std::filesystem::path scene;
   bool sim = false;
   std::string device;
+  std::string glove;
   std::filesystem::path firmware;
   bool headless = false;
   bool window = false;

@@ -63,6 +63,7 @@ int latency_command(const LatencyFlags& lf) {
   sd.mapping = devices->mapping;
   sd.reconnect = devices->reconnect;
   sd.on_start = devices->on_start;
+  sd.glove = devices->glove.get();
   sd.truth = devices->truth;
   auto report = runtime::run_session(*scene, sd, *opts, clock, stop);
   if (!report) return fail(report.error().message);

@@ -43,6 +43,7 @@ int run_command(const SessionFlags& f) {
   sd.mapping = devices->mapping;
   sd.reconnect = devices->reconnect;
   sd.on_start = devices->on_start;
+  sd.glove = devices->glove.get();
   auto report = runtime::run_session(*scene, sd, *opts, clock, stop);
   if (interactive) std::cerr << "\n";
   if (!report) return fail(report.error().message);

@@ -7,7 +7,12 @@
 #include <vector>
 
 #include "tactus/drivers/falcon.hpp"
+#include "tactus/drivers/evdev.hpp"
+#include "tactus/drivers/fivedt.hpp"
+#include "tactus/drivers/hid_glove.hpp"
+#include "tactus/drivers/opengloves.hpp"
 #include "tactus/sim/falcon_twin.hpp"
+#include "tactus/sim/hid_twins.hpp"
 
 namespace tactus::runtime {
 
@@ -57,11 +62,52 @@ Result<OpenedDevices> open_devices(const DeviceChoice& choice, Clock& clock) {
     if (!dev) return Error{"Novint Falcon: " + dev.error().message};
     out.force = std::move(dev).value();
     out.description = "Novint Falcon (USB)";
+  } else if (choice.force.rfind("evdev:", 0) == 0) {
+    const std::string path = choice.force.substr(6);
+    auto t = drivers::open_evdev(path);
+    if (!t) return Error{t.error().message};
+    auto dev = drivers::EvdevForceJoystick::open(std::move(t).value(), clock);
+    if (!dev) return Error{path + ": " + dev.error().message};
+    out.force = std::move(dev).value();
+    out.mapping.offset_m = {0.0, 0.045, 0.0};
+    out.description = "force-feedback joystick " + path + " (evdev)";
   } else {
-    return Error{"unknown force device '" + choice.force + "' (expected sim or falcon)"};
+    return Error{"unknown force device '" + choice.force + "' (expected sim, falcon or evdev:PATH)"};
   }
-  auto* falcon = dynamic_cast<drivers::FalconDevice*>(out.force.get());
-  out.reconnect = [falcon] { return falcon != nullptr && falcon->reconnect().ok(); };
+  if (auto* falcon = dynamic_cast<drivers::FalconDevice*>(out.force.get())) {
+    out.reconnect = [falcon] { return falcon->reconnect().ok(); };
+  } else if (auto* joy = dynamic_cast<drivers::EvdevForceJoystick*>(out.force.get())) {
+    out.reconnect = [joy] { return joy->reconnect().ok(); };
+  }
+
+  // The glove, read on its own I/O thread.
+  if (choice.glove == "sim") {
+    auto twin = sim::make_fivedt_twin(clock);
+    auto t = twin->open();
+    if (!t) return Error{"simulated 5DT glove: " + t.error().message};
+    auto decoder = std::make_unique<drivers::fivedt::Decoder>(drivers::fivedt::model_from_product(0x0000));
+    auto glove = std::make_unique<drivers::HidGloveDriver>(std::move(t).value(), std::move(decoder), clock);
+    if (auto st = glove->check(); !st) return Error{"simulated 5DT glove: " + st.error().message};
+    if (auto st = glove->start(); !st) return Error{"simulated 5DT glove: " + st.error().message};
+    out.glove_keepalive = twin;
+    out.glove = std::move(glove);
+    out.description += " + simulated 5DT Data Glove Ultra";
+  } else if (choice.glove == "5dt") {
+    auto glove = drivers::fivedt::open_glove(clock);
+    if (!glove) return Error{"5DT glove: " + glove.error().message};
+    if (auto st = (*glove)->start(); !st) return Error{"5DT glove: " + st.error().message};
+    out.glove = std::move(glove).value();
+    out.description += " + 5DT Data Glove Ultra";
+  } else if (choice.glove.rfind("opengloves:", 0) == 0) {
+    const std::string tty = choice.glove.substr(11);
+    auto glove = drivers::open_opengloves(tty, clock);
+    if (!glove) return Error{"OpenGloves " + tty + ": " + glove.error().message};
+    (*glove)->start();
+    out.glove = std::move(glove).value();
+    out.description += " + OpenGloves " + tty;
+  } else if (choice.glove != "none") {
+    return Error{"unknown glove '" + choice.glove + "' (expected none, sim, 5dt or opengloves:TTY)"};
+  }
   return out;
 }
 

@@ -61,7 +61,7 @@ render::Overlay overlay_from(const Snapshot& snap, double proxy_radius_m) {
 }
 
 void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, TripleBuffer<Snapshot>& from_haptics,
-                 TripleBuffer<HandPose>* glove, double proxy_radius_m, RenderShared& shared, RenderResult& res) {
+                 HandPoseSource* glove, double proxy_radius_m, RenderShared& shared, RenderResult& res) {
   const bool want_window = opt.display == DisplayMode::window ||
                            (opt.display == DisplayMode::automatic && render::Window::display_available());
   std::optional<render::Window> window;
@@ -110,8 +110,8 @@ void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, Tr
   auto draw_frame = [&](const Snapshot& snap, int w, int h) {
     overlay = overlay_from(snap, proxy_radius_m);
     if (glove) {
-      hand = glove->read();
-      overlay.show_hand = hand.valid;
+      glove->read(hand);  // keeps the previous pose when nothing new arrived
+      overlay.show_hand = hand.valid && glove->state() == DeviceState::ok;
       overlay.hand = hand;
       overlay.hand_m = snap.device_position_m + Vec3{0.0, 0.03, 0.0};
     }
@@ -200,24 +200,12 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
   hs.truth = devices.truth;
   const double proxy_radius = hs.world.proxy_radius_m();
 
-  // Glove: read on its own I/O thread, published through its own triple buffer.
-  TripleBuffer<HandPose> glove_buffer;
-  std::atomic<bool> glove_stop{false};
-  std::thread glove_thread;
-  if (devices.glove) {
-    glove_thread = std::thread([&] {
-      HandPose pose;
-      while (!glove_stop.load(std::memory_order_acquire)) {
-        if (devices.glove->read(pose)) glove_buffer.write(pose);
-        std::this_thread::sleep_for(std::chrono::milliseconds(2));
-      }
-    });
-  }
-
+  // A glove's driver reads it on its own I/O thread and publishes through its own triple buffer;
+  // the render loop is that buffer's one reader.
   RenderShared shared;
   RenderResult rres;
   std::thread render_thread([&] {
-    render_loop(scene, opt, clock, to_render, devices.glove ? &glove_buffer : nullptr, proxy_radius, shared, rres);
+    render_loop(scene, opt, clock, to_render, devices.glove, proxy_radius, shared, rres);
   });
   while (!shared.ready.load(std::memory_order_acquire)) std::this_thread::sleep_for(std::chrono::milliseconds(1));
 
@@ -264,8 +252,6 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
   if (devices.force->state() == DeviceState::ok) devices.force->write_force(Vec3{});
   shared.stop.store(true, std::memory_order_release);
   render_thread.join();
-  glove_stop.store(true, std::memory_order_release);
-  if (glove_thread.joinable()) glove_thread.join();
 
   report.grant = haptic_thread.grant();
   report.haptic = haptic_thread.stats();

@@ -20,7 +20,8 @@ class FalconTwin;
 namespace tactus::runtime {
 
 struct DeviceChoice {
-  std::string force = "sim";          // "sim" or "falcon"
+  std::string force = "sim";          // "sim", "falcon" or "evdev:/dev/input/eventN" (FF joystick)
+  std::string glove = "sim";          // "none", "sim" (5DT twin), "5dt", "opengloves:/dev/ttyUSB0"
   std::filesystem::path firmware;     // Falcon firmware file (real device only)
   std::int64_t inject_latency_ns = 0; // simulated transport latency
   int index = 0;                      // which matching device
@@ -28,6 +29,8 @@ struct DeviceChoice {
 
 struct OpenedDevices {
   std::unique_ptr<ForceDevice> force;
+  std::shared_ptr<void> glove_keepalive;  // a simulated glove's twin
+  std::unique_ptr<HandPoseSource> glove;  // read on its own I/O thread (already started)
   sim::FalconTwin* twin = nullptr;    // when simulated: fault injection and ground truth
   DeviceMapping mapping;
   std::function<bool()> reconnect;

@@ -273,6 +273,9 @@ bool sweep_triangle(const PackedTriangle<T>& tri, const V3<T>& p, const V3<T>& d
       }
       return false;
     }
+    // Not touching: it cannot be reached when the gap exceeds the length of the motion.
+    const T reach = top + std::sqrt(dlen2);
+    if (dist2 > reach * reach) return false;
   }
   // Starts outside the shell. Face: the plane h = radius crossed downward inside the triangle.
   if (dn < 0 && h0 >= radius) {

@@ -53,6 +53,8 @@ Result<Scene> load_scene_or_demo(const SessionFlags& f) {
 
 Result<runtime::SessionOptions> session_options(const SessionFlags& f) {
   if (f.headless && f.window) return Error{"--headless and --window exclude each other"};
+  if (f.sim && !f.device.empty() && f.device != "sim")
+    return Error{"--sim and --device " + f.device + " exclude each other"};
   if (f.inject_latency_ms > 0.0 && !f.device.empty() && f.device != "sim")
     return Error{"--inject-latency applies to the simulated device only"};
   runtime::SessionOptions o;
@@ -74,10 +76,13 @@ Result<runtime::SessionOptions> session_options(const SessionFlags& f) {
   return o;
 }
 
-runtime::DeviceChoice device_choice(const SessionFlags& f) {
+runtime::DeviceChoice device_choice(const SessionFlags& f, const Scene& scene) {
+  // The command line wins over the scene's "devices"; --sim forces the simulated devices.
   runtime::DeviceChoice c;
-  c.force = f.device.empty() ? "sim" : f.device;
-  c.glove = !f.glove.empty() ? f.glove : (c.force == "sim" ? "sim" : "none");
+  c.force = f.sim ? "sim" : (!f.device.empty() ? f.device : (!scene.devices.force.empty() ? scene.devices.force : "sim"));
+  const std::string glove = !f.glove.empty() ? f.glove : scene.devices.glove;
+  c.glove = !glove.empty() ? glove : (c.force == "sim" ? "sim" : "none");
+  if (f.sim && c.glove != "none") c.glove = "sim";
   c.firmware = f.firmware;
   c.inject_latency_ns = static_cast<std::int64_t>(std::llround(f.inject_latency_ms * 1e6));
   return c;

@@ -44,6 +44,6 @@ void add_session_flags(CLI::App& sub, SessionFlags& f, double default_duration_s
 /// Loads the scene (or the demo) and validates the flags into session options and a device choice.
 [[nodiscard]] Result<Scene> load_scene_or_demo(const SessionFlags& f);
 [[nodiscard]] Result<runtime::SessionOptions> session_options(const SessionFlags& f);
-[[nodiscard]] runtime::DeviceChoice device_choice(const SessionFlags& f);
+[[nodiscard]] runtime::DeviceChoice device_choice(const SessionFlags& f, const Scene& scene);
 
 }  // namespace tactus::cli

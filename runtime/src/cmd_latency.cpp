@@ -56,7 +56,7 @@ int latency_command(const LatencyFlags& lf) {
   opts->render_stall_at_s = f.duration_s / 2;
   const auto& stop = runtime::install_stop_signals();
   Clock& clock = MonotonicClock::instance();
-  auto devices = runtime::open_devices(device_choice(f), clock);
+  auto devices = runtime::open_devices(device_choice(f, *scene), clock);
   if (!devices) return fail(devices.error().message);
   runtime::SessionDevices sd;
   sd.force = devices->force.get();

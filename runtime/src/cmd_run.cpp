@@ -36,7 +36,7 @@ int run_command(const SessionFlags& f) {
   };
   const auto& stop = runtime::install_stop_signals();
   Clock& clock = MonotonicClock::instance();
-  auto devices = runtime::open_devices(device_choice(f), clock);
+  auto devices = runtime::open_devices(device_choice(f, *scene), clock);
   if (!devices) return fail(devices.error().message);
   runtime::SessionDevices sd;
   sd.force = devices->force.get();

@@ -106,6 +106,15 @@ TEST(Scene, InvalidValuesAreRejected) {
             std::string::npos);
 }
 
+TEST(Scene, DevicesExtensionIsParsedAndChecked) {
+  auto r = parse_scene(R"({"devices": {"force": "falcon", "glove": "opengloves:/dev/ttyUSB0"}})", ".", "t");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->devices.force, "falcon");
+  EXPECT_EQ(r->devices.glove, "opengloves:/dev/ttyUSB0");
+  EXPECT_NE(error_of(R"({"devices": {"force": "spacemouse"}})").find("devices.force"), std::string::npos);
+  EXPECT_NE(error_of(R"({"devices": {"mouse": "x"}})").find("devices.mouse: unknown key"), std::string::npos);
+}
+
 TEST(Scene, FogStartEqualEndIsAllowed) {
   auto r = parse_scene(R"({"fog": {"start": 2, "end": 2}})", ".", "t");
   ASSERT_TRUE(r.ok()) << r.error().message;
@@ -144,6 +153,16 @@ TEST(Transform, TranslateAfterScaleAndNormalsUseInverseTranspose) {
   // Stretching x by 2 tilts a 45° normal toward y.
   EXPECT_NEAR(n.y / n.x, 2.0, 1e-12);
   EXPECT_NEAR(norm(n), 1.0, 1e-12);
+}
+
+TEST(Scene, SampleScenesParse) {
+  for (const char* name : {"demo.json", "torus.json"}) {
+    auto r = load_scene(std::filesystem::path(TACTUS_SOURCE_DIR) / "scenes" / name);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    EXPECT_FALSE(r->objects.empty());
+  }
+  auto torus = load_scene(std::filesystem::path(TACTUS_SOURCE_DIR) / "scenes" / "torus.json");
+  EXPECT_EQ(torus->objects[0].mesh.triangle_count(), 134'754u);
 }
 
 TEST(Scene, DemoSceneHasTouchableLitObjects) {

@@ -309,8 +309,20 @@ SceneObject read_object(const Reader& r, const std::filesystem::path& base_dir) 
 
 Scene read_scene(const json& j, const std::filesystem::path& base_dir) {
   const Reader r(j, "");
-  r.expect_object({"camera", "ambient", "fog", "lights", "shading", "haptics", "objects"});
+  r.expect_object({"camera", "ambient", "fog", "lights", "shading", "haptics", "objects", "devices"});
   Scene s;
+  if (r.has("devices")) {
+    const Reader d(r.at("devices"), "devices");
+    d.expect_object({"force", "glove"});
+    s.devices.force = d.string("force", "");
+    s.devices.glove = d.string("glove", "");
+    const auto& fo = s.devices.force;
+    require(fo.empty() || fo == "sim" || fo == "falcon" || (fo.rfind("evdev:", 0) == 0 && fo.size() > 6),
+            "devices.force", "expected \"sim\", \"falcon\" or \"evdev:PATH\", got \"" + fo + "\"");
+    const auto& gl = s.devices.glove;
+    require(gl.empty() || gl == "none" || gl == "sim" || gl == "5dt" || (gl.rfind("opengloves:", 0) == 0 && gl.size() > 11),
+            "devices.glove", "expected \"none\", \"sim\", \"5dt\" or \"opengloves:TTY\", got \"" + gl + "\"");
+  }
   if (r.has("camera")) s.camera = read_camera(Reader(r.at("camera"), "camera"));
   s.ambient = r.rgb("ambient", s.ambient);
   if (r.has("fog")) {

@@ -90,8 +90,15 @@ struct HapticsConfig {
   double proxy_radius_m = 0.002;
 };
 
+/// Extension of the contract: which devices drive the scene. The command line overrides them.
+struct DeviceConfig {
+  std::string force;  // "sim", "falcon", "evdev:/dev/input/eventN"; empty = not set
+  std::string glove;  // "none", "sim", "5dt", "opengloves:/dev/ttyUSB0"; empty = not set
+};
+
 struct Scene {
   Camera camera;
+  DeviceConfig devices;
   Rgb ambient{0.1, 0.1, 0.1};
   std::optional<Fog> fog;
   std::vector<Light> lights;

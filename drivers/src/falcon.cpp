@@ -195,6 +195,7 @@ Status FalconDevice::bring_up() {
   if (Status s = home(); !s) return s;
   have_position_ = false;
   last_ = DeviceSample{};
+  last_sample_ns_.store(-1, std::memory_order_relaxed);
   state_.store(DeviceState::ok, std::memory_order_release);
   return Ok{};
 }
@@ -292,6 +293,7 @@ bool FalconDevice::read(DeviceSample& out) noexcept {
   last_.valid = true;
   last_position_ = p;
   have_position_ = true;
+  last_sample_ns_.store(now, std::memory_order_release);
   out = last_;
   return true;
 }
@@ -299,8 +301,8 @@ bool FalconDevice::read(DeviceSample& out) noexcept {
 DeviceState FalconDevice::state() const noexcept {
   const DeviceState s = state_.load(std::memory_order_acquire);
   if (s != DeviceState::ok) return s;
-  if (!have_position_) return DeviceState::stale;
-  if (clock_.now_ns() - last_.t_ns > info_.stale_after_ns) return DeviceState::stale;
+  const std::int64_t last = last_sample_ns_.load(std::memory_order_acquire);
+  if (last < 0 || clock_.now_ns() - last > info_.stale_after_ns) return DeviceState::stale;
   return DeviceState::ok;
 }
 

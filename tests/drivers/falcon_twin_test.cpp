@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <atomic>
 #include <memory>
+#include <thread>
 
 #include "tactus/drivers/falcon.hpp"
 #include "tactus/sim/falcon_twin.hpp"
@@ -246,6 +248,50 @@ TEST(FalconTwinFaults, AddedLatencyMakesSamplesStaleAndRecovers) {
   r.twin->set_added_latency_ns(0);
   for (int i = 0; i < 30; ++i) r.tick(s);  // the late replies drain, fresh ones follow
   EXPECT_EQ(r.dev->state(), DeviceState::ok);
+}
+
+}  // namespace
+}  // namespace tactus
+
+namespace tactus {
+namespace {
+
+TEST(FalconTwinThreads, HapticThreadKeepsTickingWhileASupervisorReconnects) {
+  ManualClock clock(1'000'000'000);
+  auto t = std::make_unique<FalconTwin>(clock, hand_at({0.0, 0.01, 0.0}));
+  FalconTwin* twin = t.get();
+  FalconOptions fo;
+  fo.firmware = sim::synthetic_falcon_firmware();
+  auto opened = FalconDevice::open(std::move(t), clock, fo);
+  ASSERT_TRUE(opened.ok()) << opened.error().message;
+  FalconDevice& dev = *opened.value();
+  std::atomic<bool> stop{false};
+  std::atomic<std::uint64_t> good{0}, good_after{0};
+  std::atomic<bool> reconnected{false};
+  std::thread haptic([&] {
+    DeviceSample s;
+    while (!stop.load()) {
+      if (dev.read(s)) {
+        ++good;
+        if (reconnected.load()) ++good_after;
+      }
+      dev.write_force({0.2, 0, 0});
+      clock.advance_ns(1'000'000);
+      std::this_thread::yield();
+    }
+  });
+  while (good.load() < 20) std::this_thread::yield();
+  twin->unplug();
+  while (dev.state() != DeviceState::lost) std::this_thread::yield();
+  twin->replug();
+  Status st = dev.reconnect();
+  for (int i = 0; i < 5 && !st.ok(); ++i) st = dev.reconnect();
+  ASSERT_TRUE(st.ok()) << st.error().message;
+  reconnected = true;
+  while (good_after.load() < 20) std::this_thread::yield();
+  stop = true;
+  haptic.join();
+  EXPECT_EQ(dev.state(), DeviceState::ok);
 }
 
 }  // namespace

@@ -93,6 +93,7 @@ class FalconDevice final : public ForceDevice {
   falcon::Kinematics kin_;
   DeviceInfo info_;
   std::atomic<DeviceState> state_{DeviceState::error};
+  std::atomic<std::int64_t> last_sample_ns_{-1};  // -1: no sample since (re)connect; state() reads only atomics
   std::atomic<std::uint8_t> leds_;
   falcon::FrameAssembler assembler_;
   falcon::Command command_{};

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include "gl_fixture.hpp"
+#include "tactus/render/bench.hpp"
+#include "tactus/render/bench_scenes.hpp"
 #include "tactus/render/offscreen.hpp"
 
 namespace tactus::render::test {
@@ -44,6 +46,44 @@ TEST_F(OffscreenGLTest, BadJobsAreClearErrors) {
   job.width = 64;
   job.ipd_m = -1.0;
   EXPECT_FALSE(render_offscreen(s, job).ok());
+}
+
+}  // namespace
+}  // namespace tactus::render::test
+
+namespace tactus::render::test {
+namespace {
+
+TEST_F(OffscreenGLTest, BareDrawUsesTheSameShaderAndMeshAsTheRenderer) {
+  // The overhead benchmark compares like with like only if the pictures are the same.
+  auto scene = bench_scene("torus600", 3);
+  ASSERT_TRUE(scene.has_value());
+  ASSERT_TRUE(ctx().resize(96, 64).ok());
+  for (Shading sh : {Shading::gouraud, Shading::phong}) {
+    RendererOptions opts;
+    opts.shading = sh;
+    opts.lod = false;
+    auto r = SceneRenderer::create(*scene, opts);
+    ASSERT_TRUE(r.ok());
+    r->draw(scene->camera, 96, 64);
+    const Image a = read_framebuffer(96, 64);
+    auto bare = BareDraw::create(*scene, 0, sh, scene->camera, 96, 64);
+    ASSERT_TRUE(bare.ok()) << bare.error().message;
+    bare->draw();
+    const Image b = read_framebuffer(96, 64);
+    EXPECT_EQ(compare_images(a, b).max_abs, 0) << to_string(sh);
+    std::size_t lit = 0;
+    for (std::size_t i = 0; i < a.rgba.size(); i += 4) lit += a.rgba[i] > 0 ? 1 : 0;
+    EXPECT_GT(lit, 500u) << "the torus must be on screen for the comparison to mean something";
+  }
+  EXPECT_FALSE(BareDraw::create(*scene, 5, Shading::phong, scene->camera, 96, 64).ok());
+}
+
+TEST_F(OffscreenGLTest, BenchModelsHaveTheSourceMaterialsTriangleCounts) {
+  EXPECT_EQ(bench_scene("torus600")->objects[0].mesh.triangle_count(), 600u);
+  EXPECT_EQ(bench_scene("torus134754")->objects[0].mesh.triangle_count(), 134754u);
+  EXPECT_EQ(bench_scene("torus600", 8)->lights.size(), 8u);
+  EXPECT_FALSE(bench_scene("teapot").has_value());
 }
 
 }  // namespace

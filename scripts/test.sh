@@ -2,22 +2,24 @@
 # Sets up a fresh Debian 12 machine, builds Tactus and runs its tests.
 #   scripts/test.sh            release build (warnings are errors), all tests
 #   scripts/test.sh asan       ASan+UBSan build, all tests
-#   scripts/test.sh tsan       TSan build, the concurrency tests (label "concurrency")
+#   scripts/test.sh tsan       TSan build of the threaded code: the concurrency tests (triple buffer,
+#                              both loops together, faults) and the drivers with I/O threads
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode="${1:-release}"
 scripts/install-deps.sh
 jobs="$(nproc)"
 case "$mode" in
-  release) dir=build; flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo); ctest_args=() ;;
+  release) dir=build; flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo); ctest_args=(); targets=() ;;
   asan) dir=build-asan; flags=(-DCMAKE_BUILD_TYPE=Debug -DTACTUS_SANITIZE=address,undefined -DTACTUS_BUILD_BENCH=OFF)
-        ctest_args=(-LE "slow") ;;
+        ctest_args=(); targets=() ;;
   tsan) dir=build-tsan; flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DTACTUS_SANITIZE=thread -DTACTUS_BUILD_BENCH=OFF)
-        ctest_args=(-L "concurrency") ;;
+        ctest_args=(-L "concurrency|drivers|hid" -LE "fuzz")
+        targets=(--target triple_buffer_tests session_tests tactus_drivers_tests tactus_hid_tests tactus) ;;
   *) echo "test.sh: unknown mode '$mode' (expected release, asan or tsan)" >&2; exit 2 ;;
 esac
 cmake -S . -B "$dir" -G Ninja -DTACTUS_WERROR=ON "${flags[@]}"
-cmake --build "$dir" -j "$jobs"
+cmake --build "$dir" -j "$jobs" "${targets[@]}"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
 # Real-time scheduling is requested by the loops; under TSan the threads still run normally.

@@ -188,3 +188,25 @@ TEST(HapticWorld, IsMovable) {
 
 }  // namespace
 }  // namespace tactus::haptics
+
+namespace tactus::haptics {
+namespace {
+
+TEST(HapticWorld, SceneWithoutTouchableObjectsIsFreeSpace) {
+  Scene s;
+  SceneObject visual = test::object("ghost", make_box(0.2, 0.2, 0.2), test::material(1));
+  visual.haptic.reset();
+  s.objects.push_back(visual);
+  SceneObject empty = test::object("nothing", Mesh{}, test::material(100));
+  s.objects.push_back(empty);
+  auto w = test::world_or_die(s);
+  EXPECT_EQ(w.object_count(), 1u);
+  EXPECT_EQ(w.warnings().size(), 1u);  // the haptic object without triangles
+  const auto out = w.tick({0.01, 0.0, 0.0}, {}, 1e-3);
+  EXPECT_EQ(out.contacts, 0u);
+  EXPECT_EQ(out.force_n, Vec3{});
+  EXPECT_EQ(out.proxy_m, (Vec3{0.01, 0.0, 0.0}));
+}
+
+}  // namespace
+}  // namespace tactus::haptics

@@ -154,6 +154,8 @@ struct HapticWorld::Impl {
   std::vector<std::string> warnings;
 
   Vec3 proxy;
+  Constraint prev[3];
+  int n_prev = 0;
   bool needs_reset = true;
   bool in_contact = false;
   std::uint64_t bad_input = 0;
@@ -223,6 +225,7 @@ struct HapticWorld::Impl {
     proxy = p;
     needs_reset = false;
     in_contact = false;
+    n_prev = 0;
     have_last_device = false;
     force_hist.fill(Vec3{});
     energy_j = 0.0;
@@ -237,6 +240,32 @@ struct HapticWorld::Impl {
     const Vec3 start = p;
     Constraint cs[kMaxConstraints];
     int nc = 0;
+    // Warm start: the triangles the proxy rested on last tick, their contact planes recomputed
+    // exactly from where it rests now (dropped when no longer touched, merged when two give the
+    // same plane). This saves the sweep that would find the same contact again at time zero;
+    // every motion is still swept.
+    for (int i = 0; i < n_prev; ++i) {
+      const Object<T>& o = objs[static_cast<std::size_t>(prev[i].object)];
+      const std::size_t t = prev[i].triangle;
+      const Vec3& a = o.positions[o.indices[3 * t]];
+      const Vec3& b = o.positions[o.indices[3 * t + 1]];
+      const Vec3& c = o.positions[o.indices[3 * t + 2]];
+      double wa, wb, wc;
+      const Vec3 q = to_vec3(closest_point_on_triangle(to_v3<double>(p - o.origin), to_v3<double>(a - o.origin),
+                                                       to_v3<double>(b - o.origin), to_v3<double>(c - o.origin), wa,
+                                                       wb, wc));
+      const Vec3 fn = normalized(cross(b - a, c - a));
+      const Vec3 off = (p - o.origin) - q;
+      const double dist = norm(off);
+      if (dist > radius_m + 4.0 * skin_m + 1e-12) continue;
+      const Vec3 n = dist > 1e-12 ? off / dist : fn;
+      if (dot(n, fn) < 0.0) continue;
+      // Through the proxy: it rests on this plane now (a few ulps either way).
+      const Constraint cand{n, dot(n, p), prev[i].object, prev[i].triangle};
+      bool dup = false;
+      for (int j = 0; j < nc; ++j) dup = dup || (dot(cs[j].n, cand.n) > 1.0 - 1e-9);
+      if (!dup) cs[nc++] = cand;
+    }
     Vec3 first_touch = p;
     bool touched = false;
     int it = 0;
@@ -320,6 +349,8 @@ struct HapticWorld::Impl {
     }
     out.contacts = static_cast<std::uint32_t>(na);
     in_contact = na > 0;
+    n_prev = 0;
+    for (int i = 0; i < na; ++i) prev[n_prev++] = act[i];
 
     // Passivity observer: energy into the world = -Σ F·Δx, pairing each observed displacement
     // with the force that was acting while it happened (delay + 1 ticks earlier). Forces sent but

@@ -15,13 +15,16 @@ namespace tactus::render {
 namespace {
 
 // EGL displays are per process: the same platform and native display give the same EGLDisplay, and
-// eglTerminate on it would pull the rug from every other context on it. Count the users.
+// eglTerminate on it would pull the rug from every other context on it. Count the users. The last
+// user does not terminate the display: Mesa unloads its driver there and loses track of the
+// driver's own allocations; the display stays initialised for the process, as a window system
+// connection would, and the next context reuses it.
 std::mutex g_display_mutex;
 std::map<EGLDisplay, int> g_display_users;
 
 bool display_acquire(EGLDisplay dpy, EGLint& major, EGLint& minor) {
   std::lock_guard lock(g_display_mutex);
-  if (eglInitialize(dpy, &major, &minor) != EGL_TRUE) return false;
+  if (eglInitialize(dpy, &major, &minor) != EGL_TRUE) return false;  // idempotent on an initialised one
   ++g_display_users[dpy];
   return true;
 }
@@ -30,10 +33,7 @@ void display_release(EGLDisplay dpy) {
   std::lock_guard lock(g_display_mutex);
   auto it = g_display_users.find(dpy);
   if (it == g_display_users.end()) return;
-  if (--it->second == 0) {
-    g_display_users.erase(it);
-    eglTerminate(dpy);
-  }
+  if (--it->second == 0) g_display_users.erase(it);
 }
 
 }  // namespace

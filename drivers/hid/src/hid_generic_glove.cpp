@@ -40,8 +40,8 @@ Result<std::uint32_t> read_uint(const json& v, const std::string& at, std::uint3
 }
 
 Status only_keys(const json& o, const std::string& at, std::initializer_list<const char*> keys) {
-  for (const auto& [k, unused] : o.items()) {
-    (void)unused;
+  for (const auto& item : o.items()) {
+    const std::string& k = item.key();
     if (std::none_of(keys.begin(), keys.end(), [&](const char* want) { return k == want; })) {
       return Error{at + ": unknown key '" + k + "'"};
     }

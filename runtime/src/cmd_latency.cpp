@@ -58,13 +58,7 @@ int latency_command(const LatencyFlags& lf) {
   Clock& clock = MonotonicClock::instance();
   auto devices = runtime::open_devices(device_choice(f, *scene), clock);
   if (!devices) return fail(devices.error().message);
-  runtime::SessionDevices sd;
-  sd.force = devices->force.get();
-  sd.mapping = devices->mapping;
-  sd.reconnect = devices->reconnect;
-  sd.on_start = devices->on_start;
-  sd.glove = devices->glove.get();
-  sd.truth = devices->truth;
+  const runtime::SessionDevices sd = devices->session_devices();
   auto report = runtime::run_session(*scene, sd, *opts, clock, stop);
   if (!report) return fail(report.error().message);
   runtime::SessionReport& r = *report;

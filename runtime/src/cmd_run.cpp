@@ -38,12 +38,8 @@ int run_command(const SessionFlags& f) {
   Clock& clock = MonotonicClock::instance();
   auto devices = runtime::open_devices(device_choice(f, *scene), clock);
   if (!devices) return fail(devices.error().message);
-  runtime::SessionDevices sd;
-  sd.force = devices->force.get();
-  sd.mapping = devices->mapping;
-  sd.reconnect = devices->reconnect;
-  sd.on_start = devices->on_start;
-  sd.glove = devices->glove.get();
+  runtime::SessionDevices sd = devices->session_devices();
+  sd.truth = nullptr;  // ground truth is only recorded by `tactus latency`
   auto report = runtime::run_session(*scene, sd, *opts, clock, stop);
   if (interactive) std::cerr << "\n";
   if (!report) return fail(report.error().message);

@@ -26,6 +26,17 @@ Vec3 demo_hand_target_m(double t) noexcept {
   return {r * std::sin(phase), 0.02 - 0.03 * descend, r * std::cos(phase)};
 }
 
+SessionDevices OpenedDevices::session_devices() const {
+  SessionDevices sd;
+  sd.force = force.get();
+  sd.glove = glove.get();
+  sd.mapping = mapping;
+  sd.reconnect = reconnect;
+  sd.on_start = on_start;
+  sd.truth = truth;
+  return sd;
+}
+
 Result<OpenedDevices> open_devices(const DeviceChoice& choice, Clock& clock) {
   OpenedDevices out;
   out.mapping.offset_m = {0.0, 0.045, 0.0};

@@ -1,5 +1,7 @@
 #include "tactus/runtime/latency.hpp"
 
+#include "tactus/runtime/report.hpp"
+
 #include <sys/utsname.h>
 #include <unistd.h>
 
@@ -140,8 +142,7 @@ CyclictestResult run_cyclictest(double duration_s, int interval_us, int priority
 }
 
 Status write_trace_events(const std::filesystem::path& path, const SessionReport& r) {
-  std::FILE* f = std::fopen((path.string() + ".tmp").c_str(), "w");
-  if (f == nullptr) return Error{path.string() + ": cannot write"};
+  return write_file_atomically(path, [&](std::FILE* f) {
   const std::int64_t t0 = !r.ticks.empty() ? r.ticks.front().t_wake_ns
                                            : (!r.frames_log.empty() ? r.frames_log.front().t_start_ns : 0);
   std::fputs("{\"displayTimeUnit\":\"ns\",\"traceEvents\":[\n", f);
@@ -159,13 +160,7 @@ Status write_trace_events(const std::filesystem::path& path, const SessionReport
                  static_cast<double>(fr.t_presented_ns - fr.t_sample_ns) / 1e3);
   }
   std::fputs("\n]}\n", f);
-  const bool ok = std::fflush(f) == 0 && std::ferror(f) == 0;
-  std::fclose(f);
-  if (!ok) return Error{path.string() + ": write failed"};
-  std::error_code ec;
-  std::filesystem::rename(path.string() + ".tmp", path, ec);
-  if (ec) return Error{path.string() + ": " + ec.message()};
-  return Ok{};
+  });
 }
 
 Status write_histogram_svg(const std::filesystem::path& path, const SessionReport& r) {
@@ -215,14 +210,8 @@ Status write_histogram_svg(const std::filesystem::path& path, const SessionRepor
     svg << "<text x=\"4\" y=\"" << y0 + 40 << "\">log n</text>\n";
   }
   svg << "</svg>\n";
-  std::ofstream out(path.string() + ".tmp");
-  out << svg.str();
-  out.close();
-  if (!out) return Error{path.string() + ": write failed"};
-  std::error_code ec;
-  std::filesystem::rename(path.string() + ".tmp", path, ec);
-  if (ec) return Error{path.string() + ": " + ec.message()};
-  return Ok{};
+  const std::string text = svg.str();
+  return write_file_atomically(path, [&](std::FILE* f) { std::fwrite(text.data(), 1, text.size(), f); });
 }
 
 }  // namespace tactus::runtime

@@ -7,8 +7,11 @@
 #include <string>
 
 #include "commands.hpp"
+#include "tactus/runtime/signals.hpp"
 
 int main(int argc, char** argv) {
+  // First thing: a Ctrl-C from now on ends a session cleanly instead of killing the process.
+  (void)tactus::runtime::install_stop_signals();
   CLI::App app{"Tactus: dual-rate haptic + graphics VR runtime"};
   app.require_subcommand(0, 1);
   app.set_version_flag("--version", "tactus 0.1.0");

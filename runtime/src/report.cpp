@@ -47,44 +47,44 @@ nlohmann::json session_json(const SessionReport& r) {
   return j;
 }
 
-Status write_tick_csv(const std::filesystem::path& path, const std::vector<TickRecord>& ticks) {
+Status write_file_atomically(const std::filesystem::path& path, const std::function<void(std::FILE*)>& body) {
   std::error_code ec;
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
-  const auto tmp = path.string() + ".tmp";
+  const std::string tmp = path.string() + ".tmp";
   std::FILE* f = std::fopen(tmp.c_str(), "w");
   if (f == nullptr) return Error{path.string() + ": cannot write"};
-  std::fputs("t,device_x,device_y,device_z,proxy_x,proxy_y,proxy_z,force_x,force_y,force_z,contacts,state,"
-             "input_to_force_us\n",
-             f);
-  const std::int64_t t0 = ticks.empty() ? 0 : ticks.front().t_wake_ns;
-  for (const auto& r : ticks) {
-    std::fprintf(f, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%u,%d,%.3f\n",
-                 static_cast<double>(r.t_wake_ns - t0) * 1e-9, r.device_m.x, r.device_m.y, r.device_m.z, r.proxy_m.x,
-                 r.proxy_m.y, r.proxy_m.z, r.force_n.x, r.force_n.y, r.force_n.z, r.contacts,
-                 static_cast<int>(r.state), static_cast<double>(r.t_force_ns - r.t_sample_ns) * 1e-3);
-  }
+  body(f);
   const bool ok = std::fflush(f) == 0 && std::ferror(f) == 0;
   std::fclose(f);
-  if (!ok) return Error{path.string() + ": write failed"};
+  if (!ok) {
+    std::filesystem::remove(tmp, ec);
+    return Error{path.string() + ": write failed"};
+  }
   std::filesystem::rename(tmp, path, ec);
   if (ec) return Error{path.string() + ": " + ec.message()};
   return Ok{};
 }
 
+Status write_tick_csv(const std::filesystem::path& path, const std::vector<TickRecord>& ticks) {
+  return write_file_atomically(path, [&](std::FILE* f) {
+    std::fputs("t,device_x,device_y,device_z,proxy_x,proxy_y,proxy_z,force_x,force_y,force_z,contacts,state,"
+               "input_to_force_us\n",
+               f);
+    const std::int64_t t0 = ticks.empty() ? 0 : ticks.front().t_wake_ns;
+    for (const auto& r : ticks) {
+      std::fprintf(f, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%u,%d,%.3f\n",
+                   static_cast<double>(r.t_wake_ns - t0) * 1e-9, r.device_m.x, r.device_m.y, r.device_m.z,
+                   r.proxy_m.x, r.proxy_m.y, r.proxy_m.z, r.force_n.x, r.force_n.y, r.force_n.z, r.contacts,
+                   static_cast<int>(r.state), static_cast<double>(r.t_force_ns - r.t_sample_ns) * 1e-3);
+    }
+  });
+}
+
 Status write_json_file(const std::filesystem::path& path, const nlohmann::json& j) {
-  std::error_code ec;
-  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
-  const auto tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    if (!out) return Error{path.string() + ": cannot write"};
-    out << j.dump(2) << "\n";
-    out.flush();
-    if (!out) return Error{path.string() + ": write failed"};
-  }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) return Error{path.string() + ": " + ec.message()};
-  return Ok{};
+  return write_file_atomically(path, [&](std::FILE* f) {
+    const std::string text = j.dump(2) + "\n";
+    std::fwrite(text.data(), 1, text.size(), f);
+  });
 }
 
 }  // namespace tactus::runtime

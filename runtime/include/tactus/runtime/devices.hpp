@@ -37,6 +37,9 @@ struct OpenedDevices {
   std::function<void()> on_start;     // starts a simulated device's motion script
   std::function<Vec3()> truth;        // a simulated device's true position (device frame)
   std::string description;
+
+  /// What a session needs of these devices (they must outlive the session).
+  [[nodiscard]] SessionDevices session_devices() const;
 };
 
 /// The scripted hand of the simulated demo, device frame: descends onto the demo sphere, presses

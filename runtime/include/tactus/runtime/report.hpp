@@ -3,7 +3,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
 #include <filesystem>
+#include <functional>
 
 #include "tactus/core/result.hpp"
 #include "tactus/core/stats.hpp"
@@ -17,6 +19,10 @@ nlohmann::json distribution_us(const Histogram& h_ns);
 /// The session as JSON: haptic_hz, render_hz, frames, scheduling, and the distributions the run
 /// could measure (absent, never zero, when it could not).
 nlohmann::json session_json(const SessionReport& r);
+
+/// Writes a file through `body` to a temporary name, then renames it into place, so a reader (or a
+/// run interrupted half-way) never leaves a half-written file under the real name.
+[[nodiscard]] Status write_file_atomically(const std::filesystem::path& path, const std::function<void(std::FILE*)>& body);
 
 /// Per-tick trace: t_s,device_x,…,force_z,contacts,state,input_to_force_us (to a temporary name,
 /// then renamed).

@@ -21,8 +21,9 @@ function(tactus_add_library)
   install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endfunction()
 
-# tactus_add_test(NAME <name> SOURCES ... LIBS ... [LABELS ...]): one GoogleTest executable whose
-# tests are registered with CTest one by one.
+# tactus_add_test(NAME <name> SOURCES ... LIBS ... [LABELS <label>]): one GoogleTest executable whose
+# tests are registered with CTest one by one. gtest_discover_tests passes one label through intact;
+# a list would be split into property names, so give one label per executable.
 function(tactus_add_test)
   cmake_parse_arguments(ARG "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${ARG_NAME} ${ARG_SOURCES})

@@ -1,7 +1,6 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -71,12 +70,16 @@ TEST(UdevRules, NoWorldWritableNodesAndNoStrayIds) {
   EXPECT_EQ(code.find("MODE="), std::string::npos);
   EXPECT_EQ(code.find("0666"), std::string::npos);
   EXPECT_EQ(code.find("GROUP="), std::string::npos);
-  const std::regex id_re(R"re(ATTRS\{idVendor\}=="([0-9a-f]{4})", ATTRS\{idProduct\}=="([0-9a-f]{4})")re");
+  // Every `ATTRS{idVendor}=="vvvv", ATTRS{idProduct}=="pppp"` pair names a supported device.
+  const std::string vkey = "ATTRS{idVendor}==\"", pkey = "ATTRS{idProduct}==\"";
   int rules_with_ids = 0;
-  for (auto it = std::sregex_iterator(rules.begin(), rules.end(), id_re); it != std::sregex_iterator(); ++it) {
-    const UsbId id{static_cast<std::uint16_t>(std::stoul((*it)[1], nullptr, 16)),
-                   static_cast<std::uint16_t>(std::stoul((*it)[2], nullptr, 16))};
-    EXPECT_TRUE(find_supported(id)) << "rule for an unsupported device " << (*it)[0];
+  for (std::size_t pos = code.find(vkey); pos != std::string::npos; pos = code.find(vkey, pos + 1)) {
+    const std::size_t ppos = code.find(pkey, pos);
+    ASSERT_NE(ppos, std::string::npos);
+    const UsbId id{static_cast<std::uint16_t>(std::stoul(code.substr(pos + vkey.size(), 4), nullptr, 16)),
+                   static_cast<std::uint16_t>(std::stoul(code.substr(ppos + pkey.size(), 4), nullptr, 16))};
+    EXPECT_TRUE(find_supported(id)) << "rule for an unsupported device " << hex4(id.vendor_id) << ":"
+                                    << hex4(id.product_id);
     ++rules_with_ids;
   }
   EXPECT_EQ(rules_with_ids, 1 + 2 * 2 + 4 * 2);
@@ -95,9 +98,12 @@ TEST(UdevRules, InstalledFileSortsBeforeSeatLate) {
   std::stringstream ss;
   ss << in.rdbuf();
   const std::string cm = ss.str();
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(cm, m, std::regex(R"((\d+)-tactus\.rules)")));
-  EXPECT_LT(std::stoi(m[1]), 73);
+  const std::size_t at = cm.find("-tactus.rules");
+  ASSERT_NE(at, std::string::npos);
+  std::size_t digits = at;
+  while (digits > 0 && cm[digits - 1] >= '0' && cm[digits - 1] <= '9') --digits;
+  ASSERT_LT(digits, at) << "the rules file has no number";
+  EXPECT_LT(std::stoi(cm.substr(digits, at - digits)), 73);
   EXPECT_NE(cm.find("udev/rules.d"), std::string::npos);
 }
 

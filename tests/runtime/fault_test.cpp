@@ -102,11 +102,12 @@ TEST(Faults, GarbageFromTheDeviceIsRejectedWithoutAForceSpike) {
   ASSERT_NE(falcon, nullptr);
   EXPECT_GT(falcon->stats().garbage_bytes + falcon->stats().bad_frames + falcon->stats().missed_replies, 0u)
       << "the garbage was seen and counted";
+  // A spike is force growing faster than the limiter's rate bound (dropping to zero is always safe).
   const double rate_limit = fr.dev.force->info().max_force_rate_n_per_s;
   for (std::size_t i = 1; i < r->ticks.size(); ++i) {
     const double dt = static_cast<double>(r->ticks[i].t_wake_ns - r->ticks[i - 1].t_wake_ns) * 1e-9;
-    const double jump = norm(r->ticks[i].force_n - r->ticks[i - 1].force_n);
-    ASSERT_LE(jump, rate_limit * std::max(dt, 1e-3) * 1.01 + 1e-9) << "force spike at tick " << i;
+    const double rise = norm(r->ticks[i].force_n) - norm(r->ticks[i - 1].force_n);
+    ASSERT_LE(rise, rate_limit * std::max(dt, 1e-3) * 1.01 + 1e-9) << "force spike at tick " << i;
   }
   EXPECT_LE(r->max_force_n, r->max_force_limit_n);
 }
@@ -185,9 +186,15 @@ TEST(Faults, WatchdogZeroesTheForceOfAnOverrunningTick) {
   EXPECT_EQ(dev.last_force, (Vec3{})) << "the overrunning tick sent zero force";
   EXPECT_EQ(pipe.watchdog_trips, 1u);
   dev.read_cost_ns = 10'000;
-  clock.advance_ns(1'000'000);
-  pipe.tick(clock.now_ns(), i++);
-  EXPECT_GT(norm(dev.last_force), 0.0) << "the next on-time tick renders force again";
+  double previous = 0.0;
+  for (int k = 0; k < 20; ++k) {
+    clock.advance_ns(1'000'000);
+    pipe.tick(clock.now_ns(), i++);
+    EXPECT_GE(norm(dev.last_force), previous) << "the force ramps back in";
+    previous = norm(dev.last_force);
+  }
+  EXPECT_GT(previous, 0.0) << "the following on-time ticks render force again";
+  EXPECT_LT(previous, 1.0) << "through the ramp-in, not as a step back to full force";
 }
 
 }  // namespace

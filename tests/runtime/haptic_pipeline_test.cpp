@@ -46,7 +46,9 @@ struct Rig {
   std::unique_ptr<HapticPipeline> pipe;
 
   explicit Rig(std::size_t record_capacity = 0) {
-    auto d = open_devices(DeviceChoice{}, clock);
+    DeviceChoice choice;
+    choice.glove = "none";  // a glove's I/O thread allocates on its own; count the haptic tick alone
+    auto d = open_devices(choice, clock);
     EXPECT_TRUE(d.ok()) << d.error().message;
     dev = std::move(d).value();
     if (dev.on_start) dev.on_start();

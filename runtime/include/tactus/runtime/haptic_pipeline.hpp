@@ -69,12 +69,19 @@ struct HapticPipeline {
       ++lost_ticks;
     }
     was_ok = usable;
-    Vec3 force = limiter.apply(usable ? out.force_n : Vec3{}, wake_ns, sample);
+    Vec3 force;
+    if (usable) {
+      force = limiter.apply(out.force_n, wake_ns, sample);
+    } else {
+      // Nothing reaches a lost or stale device; when it is back the force ramps in from zero.
+      limiter.reset(wake_ns);
+    }
     // Watchdog: a tick that has already run past its budget sends zero force rather than a force
     // computed for a position that is no longer where the hand is.
     if (clock.now_ns() - wake_ns > watchdog_ns) {
       force = Vec3{};
       ++watchdog_trips;
+      limiter.reset(wake_ns);  // the force comes back through the limiter's ramp-in, never as a step
     }
     if (state == DeviceState::ok) device->write_force(force);
     const std::int64_t t_force = clock.now_ns();

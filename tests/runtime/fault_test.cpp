@@ -2,6 +2,7 @@
 // device, the render loop stalled, an overrunning tick. Each checks what a user would feel or see.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <thread>
 
@@ -18,7 +19,7 @@ struct FaultRun {
   OpenedDevices dev;
   SessionDevices sd;
   SessionOptions opt;
-  std::int64_t t_start_ns = 0;
+  std::atomic<std::int64_t> t_start_ns{0};  // set on the session's thread, read by the fault script
 
   explicit FaultRun(double duration_s) {
     auto d = open_devices(DeviceChoice{}, MonotonicClock::instance());
@@ -49,7 +50,7 @@ struct FaultRun {
   }
   // Sleeps until `s` seconds after the haptic loop started.
   void at(double s) const {
-    while (t_start_ns == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    while (t_start_ns.load() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     const auto target = t_start_ns + static_cast<std::int64_t>(s * 1e9);
     while (MonotonicClock::instance().now_ns() < target) std::this_thread::sleep_for(std::chrono::microseconds(200));
   }

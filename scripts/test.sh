@@ -21,6 +21,10 @@ esac
 cmake -S . -B "$dir" -G Ninja -DTACTUS_WERROR=ON "${flags[@]}"
 cmake --build "$dir" -j "$jobs" "${targets[@]}"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
+# Mesa's llvmpipe rasterises on worker threads of its own, in a library TSan does not instrument,
+# and its mutex use there shows up as races inside swrast_dri.so: rasterise on the calling thread
+# instead, and suppress reports whose racing frames are all inside the Mesa driver.
+export LP_NUM_THREADS=0
+export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/scripts/tsan.supp"
 # Real-time scheduling is requested by the loops; under TSan the threads still run normally.
 ctest --test-dir "$dir" --output-on-failure -j "$jobs" --timeout 600 "${ctest_args[@]}"

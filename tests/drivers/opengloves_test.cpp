@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <poll.h>
 #include <stdlib.h>
+#include <termios.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -201,6 +202,17 @@ class Pty {
   Pty() {
     master_ = posix_openpt(O_RDWR | O_NOCTTY);
     if (master_ >= 0 && grantpt(master_) == 0 && unlockpt(master_) == 0) slave_ = ptsname(master_);
+    // A USB serial adapter does not echo: make the line discipline raw before anyone writes, or
+    // lines sent before the backend configures the port come back to the master as an echo.
+    if (!slave_.empty()) {
+      const int fd = ::open(slave_.c_str(), O_RDWR | O_NOCTTY);
+      termios t{};
+      if (fd >= 0 && tcgetattr(fd, &t) == 0) {
+        cfmakeraw(&t);
+        tcsetattr(fd, TCSANOW, &t);
+      }
+      if (fd >= 0) ::close(fd);
+    }
   }
   ~Pty() { close_master(); }
   void close_master() {

@@ -63,14 +63,15 @@ TEST(Session, StopFlagEndsAnOpenEndedSession) {
   opt.realtime.lock_memory = false;
   std::atomic<bool> stop{false};
   std::thread stopper([&] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(800));
+    // Long enough for start-up (device handshake, GL context) even under TSan on a loaded machine.
+    std::this_thread::sleep_for(std::chrono::milliseconds(3000));
     stop.store(true);
   });
   const auto t0 = std::chrono::steady_clock::now();
   auto r = run_session(demo_scene(), sd, opt, clock, stop);
   stopper.join();
   ASSERT_TRUE(r.ok());
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(10));
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(15)) << "the stop flag ended the run";
   EXPECT_GT(r->haptic.ticks, 100u);
 }
 

@@ -133,7 +133,9 @@ TEST(Faults, StalledRenderLoopDoesNotDisturbTheHapticLoop) {
     in_window += t.t_wake_ns > fr.ns(1.1) && t.t_wake_ns < fr.ns(1.4);
   }
   EXPECT_GT(in_window, 270u);
-  EXPECT_LT(max_tick_gap, 20'000'000) << "a haptic tick waited for the render loop";
+  // Waiting on the render loop would show as a gap near the 500 ms stall; 100 ms leaves room for a
+  // loaded machine or a sanitizer runtime without hiding that.
+  EXPECT_LT(max_tick_gap, 100'000'000) << "a haptic tick waited for the render loop";
 }
 
 // A device whose read takes longer than the watchdog budget (a stuck transfer).

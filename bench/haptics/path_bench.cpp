@@ -1,0 +1,54 @@
+// The scripted torus-path benchmark (`run_haptics_bench`, the code behind `tactus bench haptics`)
+// as a stand-alone program, so it can run without building the whole runtime. Reproduce:
+//   cmake --build build --target bench_haptics_path && build/bench/haptics/bench_haptics_path
+// Options: --duration S, --max-triangles N, --no-brute, --no-float, --brute-budget S.
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "tactus/haptics/bench.hpp"
+
+int main(int argc, char** argv) {
+  tactus::haptics::BenchOptions o;
+  std::size_t max_tris = 1'000'000;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> const char* {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "%s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--duration") o.duration_s = std::atof(next());
+    else if (a == "--max-triangles") max_tris = static_cast<std::size_t>(std::atoll(next()));
+    else if (a == "--no-brute") o.brute_force = false;
+    else if (a == "--no-float") o.floats = false;
+    else if (a == "--brute-budget") o.brute_budget_s = std::atof(next());
+    else {
+      std::fprintf(stderr, "unknown option %s\n", a.c_str());
+      return 2;
+    }
+  }
+  std::vector<std::pair<int, int>> meshes;
+  for (const auto& m : o.meshes) {
+    if (static_cast<std::size_t>(2 * m.first * m.second) <= max_tris) meshes.push_back(m);
+  }
+  o.meshes = meshes;
+  auto report = tactus::haptics::run_haptics_bench(o, [](const std::string& line) { std::fprintf(stderr, "  %s\n", line.c_str()); });
+  if (!report.ok()) {
+    std::fprintf(stderr, "error: %s\n", report.error().message.c_str());
+    return 1;
+  }
+  std::printf("timer overhead %.0f ns\n", report.value().timer_overhead_ns);
+  std::printf("%10s %6s %5s %6s %9s %9s %9s %9s %9s %9s %8s %7s\n", "triangles", "prec", "query", "ticks", "median_us",
+              "p99_us", "max_us", "max_err", "rms_err", "facet_rms", "build_ms", "B/tri");
+  for (const auto& r : report.value().rows) {
+    std::printf("%10zu %6s %5s %6llu %9.2f %9.2f %9.1f %9.3g %9.3g %9.3g %8.1f %7.1f\n", r.triangles,
+                r.use_float ? "float" : "double", r.bvh ? "bvh" : "brute", static_cast<unsigned long long>(r.ticks),
+                r.median_us, r.p99_us, r.max_us, r.max_err_n, r.rms_err_n, r.facet_rms_err_n, r.build_ms,
+                r.bvh_bytes_per_triangle);
+  }
+  return 0;
+}

@@ -5,10 +5,7 @@
 //   tactus_bench_drivers --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
+#include "alloc_counter.hpp"  // tests/drivers/support
 #include "tactus/drivers/evdev.hpp"
 #include "tactus/drivers/falcon.hpp"
 #include "tactus/drivers/falcon_kinematics.hpp"
@@ -17,34 +14,16 @@
 #include "tactus/sim/falcon_twin.hpp"
 
 namespace {
-std::atomic<std::uint64_t> g_allocs{0};
-}  // namespace
-
-// The replaced operator new takes its memory from malloc, so free is the matching release; GCC
-// cannot see through the replacement and warns.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-#endif
-
-void* operator new(std::size_t n) {
-  g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-
-namespace {
 
 using namespace tactus;
 using namespace tactus::drivers;
 
 struct AllocCounter {
   benchmark::State& state;
-  std::uint64_t start = g_allocs.load();
+  std::uint64_t start = tactus::test::heap_allocations();
   ~AllocCounter() {
     state.counters["allocs_per_iter"] = benchmark::Counter(
-        static_cast<double>(g_allocs.load() - start) / static_cast<double>(std::max<std::int64_t>(1, state.iterations())));
+        static_cast<double>(tactus::test::heap_allocations() - start) / static_cast<double>(std::max<std::int64_t>(1, state.iterations())));
   }
 };
 

@@ -1,6 +1,6 @@
 // Decode benchmarks for the HID drivers. Goal: one report decoded in <= 1 us with no allocation.
 //   bench_hid --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
-// Each benchmark reports "allocs_per_iter", counted by the replaced global operator new (alloc_counter.cpp).
+// Each benchmark reports "allocs_per_iter", counted by the replaced global operator new (tests/drivers/support/alloc_counter.cpp).
 #include <benchmark/benchmark.h>
 
 #include <array>
@@ -9,7 +9,9 @@
 #include "tactus/drivers/hid_descriptor.hpp"
 #include "tactus/drivers/hid_generic_glove.hpp"
 
-std::uint64_t hid_test_allocations() noexcept;  // alloc_counter.cpp
+#include "alloc_counter.hpp"  // tests/drivers/support
+
+using tactus::test::heap_allocations;
 
 namespace {
 
@@ -31,13 +33,13 @@ constexpr std::array<std::uint8_t, 44> kGloveDescriptor = {
 
 void finish(benchmark::State& state, std::uint64_t allocs_before) {
   state.counters["allocs_per_iter"] = benchmark::Counter(
-      static_cast<double>(hid_test_allocations() - allocs_before), benchmark::Counter::kAvgIterations);
+      static_cast<double>(heap_allocations() - allocs_before), benchmark::Counter::kAvgIterations);
 }
 
 void BM_fivedt_decode_report(benchmark::State& state) {
   const auto bytes = five_dt_report();
   fivedt::Report r;
-  const auto before = hid_test_allocations();
+  const auto before = heap_allocations();
   for (auto _ : state) {
     benchmark::DoNotOptimize(fivedt::decode_report(bytes, r));
     benchmark::DoNotOptimize(r);
@@ -50,7 +52,7 @@ void BM_fivedt_decoder_to_pose(benchmark::State& state) {
   const auto bytes = five_dt_report();
   fivedt::Decoder dec(fivedt::Model{false, false});
   tactus::HandPose pose;
-  const auto before = hid_test_allocations();
+  const auto before = heap_allocations();
   for (auto _ : state) {
     benchmark::DoNotOptimize(dec.decode(bytes, pose));
     benchmark::DoNotOptimize(pose);
@@ -68,7 +70,7 @@ void BM_generic_glove_decode(benchmark::State& state) {
   auto dec = GenericGloveDecoder::create(cfg.value(), kGloveDescriptor);
   const std::array<std::uint8_t, 12> report = {0x01, 0x00, 0x01, 0x00, 0x02, 0x00, 0x03, 0xFF, 0x03, 0x10, 0x00, 0x01};
   tactus::HandPose pose;
-  const auto before = hid_test_allocations();
+  const auto before = heap_allocations();
   for (auto _ : state) {
     benchmark::DoNotOptimize(dec.value()->decode(report, pose));
     benchmark::DoNotOptimize(pose);

@@ -7,7 +7,9 @@
 #include "tactus/drivers/hid_generic_glove.hpp"
 #include "tactus/sim/hid_twins.hpp"
 
-std::uint64_t hid_test_allocations() noexcept;  // alloc_counter.cpp
+#include "alloc_counter.hpp"  // tests/drivers/support
+
+using tactus::test::heap_allocations;
 
 namespace tactus::drivers {
 namespace {
@@ -110,13 +112,13 @@ TEST(HidDecodeAllocations, NoAllocationPerReport) {
   const Bytes generic = {0x01, 0xF4, 0x01, 0xFF, 0x03, 0x00, 0x00, 0x00, 0x01, 0x07, 0x00, 0x01};
   HandPose p;
   five.begin_calibration();
-  const auto before = hid_test_allocations();
+  const auto before = heap_allocations();
   for (int i = 0; i < 1000; ++i) {
     ASSERT_EQ(five.decode(five_bytes, p), HidDecode::pose);
     ASSERT_EQ(g.value()->decode(generic, p), HidDecode::pose);
     ASSERT_EQ(fivedt::decode_report(five_bytes, r), HidDecode::pose);
   }
-  EXPECT_EQ(hid_test_allocations() - before, 0u);
+  EXPECT_EQ(heap_allocations() - before, 0u);
   EXPECT_FALSE(five.end_calibration().ok());  // nothing moved: and that is reported
 }
 

@@ -4,6 +4,7 @@
 #include <GLFW/glfw3.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <mutex>
@@ -38,6 +39,8 @@ struct Window::Impl {
   double drag_dx = 0.0, drag_dy = 0.0, pan_dx = 0.0, pan_dy = 0.0, wheel = 0.0;
   double last_x = 0.0, last_y = 0.0;
   bool have_last = false;
+  std::array<bool, GLFW_KEY_LAST + 1> keys{};
+  std::array<bool, GLFW_MOUSE_BUTTON_LAST + 1> buttons{};
   std::optional<Shading> shading;
 
   Impl() = default;
@@ -45,9 +48,73 @@ struct Window::Impl {
   Impl& operator=(const Impl&) = delete;
   ~Impl() {
     if (window != nullptr) {
+      if (glfwGetCurrentContext() == window) glfwMakeContextCurrent(nullptr);
       glfwDestroyWindow(window);
       glfw_release();
     }
+  }
+
+  [[nodiscard]] bool held(int key) const noexcept {
+    return key >= 0 && key <= GLFW_KEY_LAST && keys[static_cast<std::size_t>(key)];
+  }
+  [[nodiscard]] bool button(int b) const noexcept {
+    return b >= 0 && b <= GLFW_MOUSE_BUTTON_LAST && buttons[static_cast<std::size_t>(b)];
+  }
+
+  void key(int k, int action) noexcept {
+    if (k < 0 || k > GLFW_KEY_LAST) return;  // GLFW_KEY_UNKNOWN (-1) and anything out of range
+    if (action == GLFW_RELEASE) {
+      keys[static_cast<std::size_t>(k)] = false;
+      return;
+    }
+    keys[static_cast<std::size_t>(k)] = true;
+    if (action != GLFW_PRESS) return;  // repeats only keep the key held
+    switch (k) {
+      case GLFW_KEY_ESCAPE:
+        if (window != nullptr) glfwSetWindowShouldClose(window, GLFW_TRUE);
+        break;
+      case GLFW_KEY_1:
+        shading = Shading::wireframe;
+        break;
+      case GLFW_KEY_2:
+        shading = Shading::flat;
+        break;
+      case GLFW_KEY_3:
+        shading = Shading::gouraud;
+        break;
+      case GLFW_KEY_4:
+        shading = Shading::phong;
+        break;
+      default:
+        break;
+    }
+  }
+
+  void mouse_button(int b, int action) noexcept {
+    if (b < 0 || b > GLFW_MOUSE_BUTTON_LAST) return;
+    buttons[static_cast<std::size_t>(b)] = action != GLFW_RELEASE;
+  }
+
+  void cursor(double x, double y) noexcept {
+    if (!std::isfinite(x) || !std::isfinite(y)) return;
+    if (have_last) {
+      const double dx = x - last_x, dy = y - last_y;
+      if (button(GLFW_MOUSE_BUTTON_LEFT)) {
+        drag_dx += dx;
+        drag_dy += dy;
+      }
+      if (button(GLFW_MOUSE_BUTTON_RIGHT)) {
+        pan_dx += dx;
+        pan_dy += dy;
+      }
+    }
+    last_x = x;
+    last_y = y;
+    have_last = true;
+  }
+
+  void scroll(double dy) noexcept {
+    if (std::isfinite(dy)) wheel += dy;
   }
 };
 
@@ -56,39 +123,16 @@ namespace {
 Window::Impl* impl_of(GLFWwindow* w) { return static_cast<Window::Impl*>(glfwGetWindowUserPointer(w)); }
 
 void on_cursor(GLFWwindow* w, double x, double y) {
-  auto* s = impl_of(w);
-  if (s == nullptr) return;
-  if (s->have_last) {
-    const double dx = x - s->last_x, dy = y - s->last_y;
-    if (glfwGetMouseButton(w, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS) {
-      s->drag_dx += dx;
-      s->drag_dy += dy;
-    }
-    if (glfwGetMouseButton(w, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS) {
-      s->pan_dx += dx;
-      s->pan_dy += dy;
-    }
-  }
-  s->last_x = x;
-  s->last_y = y;
-  s->have_last = true;
+  if (auto* s = impl_of(w)) s->cursor(x, y);
 }
-
+void on_button(GLFWwindow* w, int button, int action, int /*mods*/) {
+  if (auto* s = impl_of(w)) s->mouse_button(button, action);
+}
 void on_scroll(GLFWwindow* w, double /*x*/, double y) {
-  if (auto* s = impl_of(w)) s->wheel += y;
+  if (auto* s = impl_of(w)) s->scroll(y);
 }
-
 void on_key(GLFWwindow* w, int key, int /*scancode*/, int action, int /*mods*/) {
-  auto* s = impl_of(w);
-  if (s == nullptr || action != GLFW_PRESS) return;
-  switch (key) {
-    case GLFW_KEY_ESCAPE: glfwSetWindowShouldClose(w, GLFW_TRUE); break;
-    case GLFW_KEY_1: s->shading = Shading::wireframe; break;
-    case GLFW_KEY_2: s->shading = Shading::flat; break;
-    case GLFW_KEY_3: s->shading = Shading::gouraud; break;
-    case GLFW_KEY_4: s->shading = Shading::phong; break;
-    default: break;
-  }
+  if (auto* s = impl_of(w)) s->key(key, action);
 }
 
 }  // namespace
@@ -132,6 +176,7 @@ Result<Window> Window::create(int width, int height, const std::string& title, b
   impl->window = w;
   glfwSetWindowUserPointer(w, impl.get());
   glfwSetCursorPosCallback(w, on_cursor);
+  glfwSetMouseButtonCallback(w, on_button);
   glfwSetScrollCallback(w, on_scroll);
   glfwSetKeyCallback(w, on_key);
   glfwMakeContextCurrent(w);
@@ -162,12 +207,18 @@ void Window::bind() noexcept {
 
 std::optional<Shading> Window::shading_override() const noexcept { return impl_->shading; }
 
+void Window::input_key(int key, int action) noexcept { impl_->key(key, action); }
+void Window::input_mouse_button(int button, int action) noexcept { impl_->mouse_button(button, action); }
+void Window::input_cursor(double x, double y) noexcept { impl_->cursor(x, y); }
+void Window::input_scroll(double dy) noexcept { impl_->scroll(dy); }
+void* Window::native_handle() const noexcept { return impl_->window; }
+
 void Window::update_camera(Camera& cam, double dt_s) {
   auto& s = *impl_;
-  GLFWwindow* w = s.window;
   const double key_rate = 1.5;  // radians per second
+  if (!std::isfinite(dt_s) || dt_s < 0.0) dt_s = 0.0;
   double yaw = -s.drag_dx * 0.005, pitch = -s.drag_dy * 0.005;
-  auto held = [w](int k) { return glfwGetKey(w, k) == GLFW_PRESS; };
+  auto held = [&s](int k) { return s.held(k); };
   if (held(GLFW_KEY_LEFT) || held(GLFW_KEY_A)) yaw += key_rate * dt_s;
   if (held(GLFW_KEY_RIGHT) || held(GLFW_KEY_D)) yaw -= key_rate * dt_s;
   if (held(GLFW_KEY_UP) || held(GLFW_KEY_W)) pitch += key_rate * dt_s;
@@ -176,30 +227,37 @@ void Window::update_camera(Camera& cam, double dt_s) {
   if (held(GLFW_KEY_Q)) zoom *= std::exp(-1.0 * dt_s);
   if (held(GLFW_KEY_E)) zoom *= std::exp(1.0 * dt_s);
 
-  const Vec3 up = normalized(cam.up);
+  const bool panning = s.pan_dx != 0.0 || s.pan_dy != 0.0;
+  s.drag_dx = s.drag_dy = s.wheel = 0.0;
+  if (yaw == 0.0 && pitch == 0.0 && zoom == 1.0 && !panning) return;  // no input: the camera stays exactly
+
+  const Vec3 up = norm(cam.up) > 0.0 ? normalized(cam.up) : Vec3{0.0, 1.0, 0.0};
+  // Any unit vector perpendicular to `up`, for the degenerate cases below.
+  const Vec3 any_h = normalized(cross(std::abs(up.x) < 0.9 ? Vec3{1.0, 0.0, 0.0} : Vec3{0.0, 0.0, 1.0}, up));
   Vec3 offset = cam.position - cam.target;
   double r = norm(offset);
-  if (r <= 0.0) r = 1.0;
-  // Spherical coordinates about `up`.
-  Vec3 fwd = normalized(-offset);
-  Vec3 right = normalized(cross(fwd, up));
-  const Vec3 fwd_h = normalized(cross(up, right));
-  double elev = std::asin(std::clamp(dot(normalized(offset), up), -1.0, 1.0));
-  double azim = 0.0;
-  elev = std::clamp(elev + pitch, -1.5, 1.5);
-  azim += yaw;
-  // Rebuild the offset from the horizontal frame (−fwd_h, right) rotated by azim.
-  const Vec3 back_h = -fwd_h;
-  const Vec3 h = back_h * std::cos(azim) + right * std::sin(azim);
-  r = std::clamp(r * zoom, cam.near_m * 2.0, cam.far_m * 0.9);
+  if (!(r > 0.0) || !std::isfinite(r)) {  // eye on the target: orbit from a unit distance behind it
+    offset = any_h;
+    r = 1.0;
+  }
+  // Spherical coordinates about `up`: elevation, and the horizontal frame (back_h, right).
+  const Vec3 dir = offset / r;
+  const double up_part = std::clamp(dot(dir, up), -1.0, 1.0);
+  Vec3 back_h = normalized(dir - up * up_part);
+  if (norm(back_h) == 0.0) back_h = any_h;  // eye straight above or below the target
+  const Vec3 right = cross(up, back_h);
+  const double elev = std::clamp(std::asin(up_part) + pitch, -1.5, 1.5);
+  const Vec3 h = back_h * std::cos(yaw) + right * std::sin(yaw);
+  const double r_min = cam.near_m * 2.0;
+  r = std::max(std::min(r * zoom, cam.far_m * 0.9), r_min);
   offset = (h * std::cos(elev) + up * std::sin(elev)) * r;
-  // Pan: move the target in the view plane, proportional to distance.
+  // Pan: move the target in the view plane, proportional to distance (the scene follows the cursor).
   const Vec3 new_right = normalized(cross(normalized(-offset), up));
   const Vec3 new_up = normalized(cross(new_right, normalized(-offset)));
   const double pan_scale = r * 0.0015;
   cam.target += new_right * (-s.pan_dx * pan_scale) + new_up * (s.pan_dy * pan_scale);
   cam.position = cam.target + offset;
-  s.drag_dx = s.drag_dy = s.pan_dx = s.pan_dy = s.wheel = 0.0;
+  s.pan_dx = s.pan_dy = 0.0;
 }
 
 }  // namespace tactus::render

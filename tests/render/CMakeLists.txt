@@ -17,3 +17,12 @@ tactus_add_test(NAME render_gl_tests SOURCES
   lod_gl_test.cpp
   LIBS tactus::render PkgConfig::STB
   LABELS gl)
+
+# The GLFW window (label `window`) on a private Xvfb display the test starts itself (GLX on Mesa
+# llvmpipe). Skips only when Xvfb is not installed; fails when it is and does not start.
+pkg_check_modules(X11 REQUIRED IMPORTED_TARGET x11)
+tactus_add_test(NAME render_window_tests SOURCES
+  window_test.cpp
+  x11_helpers.cpp
+  LIBS tactus::render PkgConfig::EPOXY glfw PkgConfig::X11
+  LABELS window)

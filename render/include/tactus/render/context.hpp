@@ -76,6 +76,17 @@ class Window {
   /// The shading the user picked with keys 1–4 since the window opened, if any.
   [[nodiscard]] std::optional<Shading> shading_override() const noexcept;
 
+  /// The input handler. GLFW's callbacks for this window call these (GLFW codes: GLFW_KEY_*,
+  /// GLFW_MOUSE_BUTTON_*, GLFW_PRESS / GLFW_RELEASE / GLFW_REPEAT); scripted input (a demo path, a
+  /// test) may call them too. Held keys and buttons are tracked here, not polled from GLFW, so both
+  /// sources act the same. Cursor positions are in window coordinates.
+  void input_key(int key, int action) noexcept;
+  void input_mouse_button(int button, int action) noexcept;
+  void input_cursor(double x, double y) noexcept;
+  void input_scroll(double dy) noexcept;
+  /// The GLFWwindow* (for platform code that needs it, e.g. tests on a virtual X display).
+  [[nodiscard]] void* native_handle() const noexcept;
+
  struct Impl;  // opaque; public only so the implementation's helpers can name it
 
  private:

@@ -75,6 +75,18 @@ Vec3 EvdevTwin::force_locked() const {
   return f;
 }
 
+void EvdevTwin::enqueue_locked(const InputEvent& e) noexcept {
+  if (count_ == kEventRing) {
+    // Full: like the kernel (evdev.c __pass_event), drop what is unread and leave SYN_DROPPED.
+    ++overruns_;
+    head_ = 0;
+    count_ = 1;
+    ring_[0] = InputEvent{e.t_ns, ev::kSyn, ev::kSynDropped, 0};
+  }
+  ring_[(head_ + count_) & (kEventRing - 1)] = e;
+  ++count_;
+}
+
 void EvdevTwin::stick_events(std::int64_t now) {
   if (!opts_.caps.has_ff(ev::kFfConstant) || !opts_.hand_target_m) return;
   // Quasi-static: the hand's spring balances the rendered force (a few fixed-point steps).
@@ -92,10 +104,10 @@ void EvdevTwin::stick_events(std::int64_t now) {
     const auto v = static_cast<std::int32_t>(std::lround(std::clamp(norm01[static_cast<std::size_t>(a)], -1.0, 1.0) * 32767.0));
     if (v == last_abs_[static_cast<std::size_t>(a)]) continue;
     last_abs_[static_cast<std::size_t>(a)] = v;
-    queue_.push_back({now, ev::kAbs, static_cast<std::uint16_t>(a == 0 ? ev::kAbsX : ev::kAbsY), v});
+    enqueue_locked({now, ev::kAbs, static_cast<std::uint16_t>(a == 0 ? ev::kAbsX : ev::kAbsY), v});
     any = true;
   }
-  if (any) queue_.push_back({now, ev::kSyn, ev::kSynReport, 0});
+  if (any) enqueue_locked({now, ev::kSyn, ev::kSynReport, 0});
 }
 
 IoResult EvdevTwin::read_events(std::span<InputEvent> out, std::int64_t) noexcept {
@@ -104,9 +116,10 @@ IoResult EvdevTwin::read_events(std::span<InputEvent> out, std::int64_t) noexcep
   if (denied_ || !opened_) return {IoStatus::access, 0};
   stick_events(clock_.now_ns());
   std::size_t n = 0;
-  while (n < out.size() && !queue_.empty()) {
-    out[n++] = queue_.front();
-    queue_.pop_front();
+  while (n < out.size() && count_ > 0) {
+    out[n++] = ring_[head_];
+    head_ = (head_ + 1) & (kEventRing - 1);
+    --count_;
   }
   return {n > 0 ? IoStatus::ok : IoStatus::timeout, n};
 }
@@ -170,21 +183,21 @@ void EvdevTwin::push(std::initializer_list<InputEvent> events) {
   std::lock_guard lock(mu_);
   for (InputEvent e : events) {
     if (e.t_ns == 0) e.t_ns = clock_.now_ns();
-    queue_.push_back(e);
+    enqueue_locked(e);
   }
 }
 
 void EvdevTwin::inject_dropped(std::initializer_list<InputEvent> partial) {
   std::lock_guard lock(mu_);
-  queue_.push_back({clock_.now_ns(), ev::kSyn, ev::kSynDropped, 0});
-  for (InputEvent e : partial) queue_.push_back(e);
+  enqueue_locked({clock_.now_ns(), ev::kSyn, ev::kSynDropped, 0});
+  for (InputEvent e : partial) enqueue_locked(e);
 }
 
 void EvdevTwin::unplug() {
   std::lock_guard lock(mu_);
   plugged_ = false;
   opened_ = false;
-  queue_.clear();
+  head_ = count_ = 0;
   slots_ = {};  // the kernel frees a device's effects with it
   last_abs_ = {INT32_MIN, INT32_MIN};
 }
@@ -208,6 +221,14 @@ Vec3 EvdevTwin::stick_position_m() const {
 int EvdevTwin::effects_uploaded() const {
   std::lock_guard lock(mu_);
   return static_cast<int>(std::count_if(slots_.begin(), slots_.end(), [](const Slot& s) { return s.used; }));
+}
+std::uint64_t EvdevTwin::overruns() const {
+  std::lock_guard lock(mu_);
+  return overruns_;
+}
+std::size_t EvdevTwin::queued() const {
+  std::lock_guard lock(mu_);
+  return count_;
 }
 std::uint64_t EvdevTwin::effect_updates() const {
   std::lock_guard lock(mu_);

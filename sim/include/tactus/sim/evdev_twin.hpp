@@ -2,11 +2,14 @@
 // force-feedback joystick whose stick is held by a scripted hand through a spring and pushed by
 // the FF effects the driver uploads (FF_CONSTANT, FF_SPRING), with their kernel semantics: an
 // upload with an existing id updates the effect, EV_FF starts/stops it, FF_GAIN scales all.
+//
+// The event queue is a fixed ring (kEventRing events, allocated with the twin), so reading events
+// and the stick's own events never allocate. When it is full the twin does what the kernel's evdev
+// client buffer does: the unread events are dropped and SYN_DROPPED plus the newest event remain.
 #pragma once
 
 #include <array>
 #include <cstdint>
-#include <deque>
 #include <functional>
 #include <mutex>
 #include <vector>
@@ -34,6 +37,9 @@ struct EvdevTwinOptions {
 
 class EvdevTwin final : public drivers::EvdevTransport {
  public:
+  /// Capacity of the event ring (a power of two; the kernel sizes its buffer the same way).
+  static constexpr std::size_t kEventRing = 1024;
+
   EvdevTwin(Clock& clock, EvdevTwinOptions opts);
 
   [[nodiscard]] const drivers::EvdevCaps& caps() const noexcept override { return opts_.caps; }
@@ -58,6 +64,10 @@ class EvdevTwin final : public drivers::EvdevTransport {
   [[nodiscard]] Vec3 stick_position_m() const;
   [[nodiscard]] int effects_uploaded() const;
   [[nodiscard]] std::uint64_t effect_updates() const;
+  /// Times the ring was full and its unread events were replaced by SYN_DROPPED.
+  [[nodiscard]] std::uint64_t overruns() const;
+  /// Events waiting to be read.
+  [[nodiscard]] std::size_t queued() const;
 
  private:
   struct Slot {
@@ -66,11 +76,14 @@ class EvdevTwin final : public drivers::EvdevTransport {
   };
   [[nodiscard]] Vec3 force_locked() const;
   void stick_events(std::int64_t now);
+  void enqueue_locked(const drivers::InputEvent& e) noexcept;
   Clock& clock_;
   EvdevTwinOptions opts_;
   mutable std::mutex mu_;
   bool plugged_ = true, opened_ = true, denied_ = false;
-  std::deque<drivers::InputEvent> queue_;
+  std::array<drivers::InputEvent, kEventRing> ring_{};
+  std::size_t head_ = 0, count_ = 0;  // oldest unread event, events unread
+  std::uint64_t overruns_ = 0;
   std::array<Slot, 16> slots_{};
   std::uint16_t gain_ = 0xFFFF;
   std::uint64_t updates_ = 0;

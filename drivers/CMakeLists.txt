@@ -10,6 +10,7 @@ tactus_add_library(NAME drivers SOURCES
   src/serial_termios.cpp
   src/opengloves_protocol.cpp
   src/opengloves.cpp
+  src/finger_force_limiter.cpp
   src/evdev_codec.cpp
   src/evdev_libevdev.cpp
   src/evdev_devices.cpp

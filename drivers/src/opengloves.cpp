@@ -10,7 +10,7 @@ namespace tactus::drivers {
 using namespace opengloves;
 
 OpenGlovesDevice::OpenGlovesDevice(std::unique_ptr<SerialTransport> t, Clock& clock, const OpenGlovesOptions& opts)
-    : transport_(std::move(t)), clock_(clock), opts_(opts) {}
+    : transport_(std::move(t)), clock_(clock), opts_(opts), limiter_(opts.force_limits) {}
 
 OpenGlovesDevice::~OpenGlovesDevice() { stop(); }
 
@@ -74,17 +74,31 @@ void OpenGlovesDevice::on_line(std::string_view line) noexcept {
   last_line_ns_.store(now, std::memory_order_release);
 }
 
-void OpenGlovesDevice::send_force_if_changed() noexcept {
+namespace {
+std::uint64_t pack_levels(const ForceCommand& f) noexcept {
+  std::uint64_t packed = std::uint64_t{1} << 63;
+  for (std::size_t i = 0; i < kFingers; ++i) packed |= static_cast<std::uint64_t>(f[i] & 0xFFF) << (12 * i);
+  return packed;
+}
+}  // namespace
+
+void OpenGlovesDevice::send_force() noexcept {
   const std::uint64_t packed = force_packed_.load(std::memory_order_acquire);
-  if (packed == force_sent_ || (packed >> 63) == 0) return;
-  ForceCommand f{};
-  for (std::size_t i = 0; i < kFingers; ++i) f[i] = static_cast<std::uint16_t>((packed >> (12 * i)) & 0xFFF);
+  if ((packed >> 63) == 0) return;  // no force commanded yet: leave the servos alone
+  ForceCommand target{};
+  for (std::size_t i = 0; i < kFingers; ++i) target[i] = static_cast<std::uint16_t>((packed >> (12 * i)) & 0xFFF);
+  const std::int64_t now = clock_.now_ns();
+  const bool device_ok = state_.load(std::memory_order_acquire) == DeviceState::ok &&
+                         now - last_line_ns_.load(std::memory_order_acquire) <= opts_.stale_after_ns;
+  const ForceCommand& out = limiter_.step(target, force_t_ns_.load(std::memory_order_acquire), device_ok, now);
+  const std::uint64_t out_packed = pack_levels(out);
+  if (out_packed == force_sent_) return;
   std::array<char, 64> buf{};
-  const std::size_t n = encode_force(f, buf);
+  const std::size_t n = encode_force(out, buf);
   const IoResult r =
       transport_->write(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(buf.data()), n), 5'000);
   if (r.ok()) {
-    force_sent_ = packed;
+    force_sent_ = out_packed;
     ++stats_.force_writes;
   }
 }
@@ -98,7 +112,7 @@ IoStatus OpenGlovesDevice::poll(std::int64_t timeout_us) noexcept {
       return IoStatus::disconnected;
     }
   }
-  send_force_if_changed();
+  send_force();
   std::array<std::uint8_t, 512> buf{};
   IoResult r = transport_->read(buf, timeout_us);
   for (int more = 0; more < 8; ++more) {
@@ -111,6 +125,7 @@ IoStatus OpenGlovesDevice::poll(std::int64_t timeout_us) noexcept {
   if (r.status == IoStatus::disconnected || r.status == IoStatus::error || r.status == IoStatus::access) {
     state_.store(r.status == IoStatus::disconnected ? DeviceState::lost : DeviceState::error,
                  std::memory_order_release);
+    limiter_.release();  // nothing reaches a lost glove; after reopening, force ramps in from zero
     next_reconnect_ns_ = clock_.now_ns() + opts_.reconnect_interval_ns;
     return r.status;
   }
@@ -124,7 +139,8 @@ IoStatus OpenGlovesDevice::reconnect() noexcept {
   if (s != IoStatus::ok) return s;
   ++stats_.reconnects;
   lines_.reset();
-  force_sent_ = ~std::uint64_t{0};  // resend the force command to the fresh glove
+  limiter_.release();
+  force_sent_ = ~std::uint64_t{0};  // resend the (limited) force command to the fresh glove
   state_.store(DeviceState::stale, std::memory_order_release);
   return IoStatus::ok;
 }
@@ -148,12 +164,13 @@ DeviceState OpenGlovesDevice::state() const noexcept {
 }
 
 void OpenGlovesDevice::write_finger_forces(const std::array<float, kFingers>& force01) noexcept {
-  std::uint64_t packed = std::uint64_t{1} << 63;
+  ForceCommand levels{};
   for (std::size_t i = 0; i < kFingers; ++i) {
-    const float f = std::isfinite(force01[i]) ? std::clamp(force01[i], 0.0f, 1.0f) : 0.0f;
-    packed |= static_cast<std::uint64_t>(std::lround(f * kMaxForce)) << (12 * i);
+    if (!std::isfinite(force01[i])) force_nonfinite_.fetch_add(1, std::memory_order_relaxed);
+    levels[i] = FingerForceLimiter::to_level(force01[i]);  // NaN/inf -> 0, clamped to 0..1000
   }
-  force_packed_.store(packed, std::memory_order_release);
+  force_t_ns_.store(clock_.now_ns(), std::memory_order_relaxed);
+  force_packed_.store(pack_levels(levels), std::memory_order_release);
 }
 
 void OpenGlovesDevice::start() {

@@ -6,6 +6,9 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <limits>
+#include <optional>
+#include <vector>
 #include <string>
 #include <thread>
 
@@ -88,23 +91,62 @@ TEST(OpenGlovesCodec, LineAssemblerDropsOverlongLines) {
   EXPECT_EQ(a.overlong_lines(), 1u);
 }
 
+// Records every byte the driver writes to the glove, and every write call, on the way to the twin.
+class WireTap final : public SerialTransport {
+ public:
+  explicit WireTap(std::unique_ptr<SerialTransport> inner) : inner_(std::move(inner)) {}
+  IoResult read(std::span<std::uint8_t> d, std::int64_t t) noexcept override { return inner_->read(d, t); }
+  IoResult write(std::span<const std::uint8_t> d, std::int64_t t) noexcept override {
+    ++write_calls;
+    const IoResult r = inner_->write(d, t);
+    if (r.ok()) written.append(reinterpret_cast<const char*>(d.data()), d.size());
+    return r;
+  }
+  IoStatus reopen() noexcept override { return inner_->reopen(); }
+  [[nodiscard]] std::string describe() const override { return inner_->describe(); }
+  std::string written;  // bytes the glove accepted
+  int write_calls = 0;  // attempts, accepted or not
+
+ private:
+  std::unique_ptr<SerialTransport> inner_;
+};
+
 struct GloveRig {
   ManualClock clock{5'000'000'000};
   sim::OpenGlovesTwin* twin = nullptr;
+  WireTap* tap = nullptr;
   std::unique_ptr<OpenGlovesDevice> dev;
+  /// When set, written every millisecond before the poll, as the haptic loop writes each tick.
+  std::optional<std::array<float, 5>> hold;
   Status open(sim::OpenGlovesTwinOptions o = {}, OpenGlovesOptions d = {}) {
     auto t = std::make_unique<sim::OpenGlovesTwin>(clock, std::move(o));
     twin = t.get();
-    auto r = OpenGlovesDevice::open(std::move(t), clock, d);
+    auto w = std::make_unique<WireTap>(std::move(t));
+    tap = w.get();
+    auto r = OpenGlovesDevice::open(std::move(w), clock, d);
     if (!r) return r.error();
     dev = std::move(r.value());
     return Ok{};
   }
   void run_ms(int ms) {
     for (int i = 0; i < ms; ++i) {
+      if (hold) dev->write_finger_forces(*hold);
       (void)dev->poll(0);
       clock.advance_ns(1'000'000);
     }
+  }
+  /// Every force line the glove received, decoded; fails the test on a line the glove would reject.
+  std::vector<ForceCommand> force_lines() const {
+    std::vector<ForceCommand> out;
+    std::size_t start = 0;
+    for (std::size_t nl = tap->written.find('\n'); nl != std::string::npos; nl = tap->written.find('\n', start)) {
+      const std::string_view line(tap->written.data() + start, nl + 1 - start);
+      ForceCommand f{};
+      EXPECT_TRUE(decode_force(line, f)) << "the glove would reject: " << line;
+      out.push_back(f);
+      start = nl + 1;
+    }
+    return out;
   }
 };
 
@@ -134,10 +176,13 @@ TEST(OpenGlovesTwin, ForceFeedbackReachesTheServosAndHoldsTheFinger) {
   };
   ASSERT_TRUE(r.open(o).ok());
   r.run_ms(100);  // fingers at 0.2
-  r.dev->write_finger_forces({0.0f, 1.0f, 0.0f, 0.0f, 0.0f});
+  r.hold = {0.0f, 1.0f, 0.0f, 0.0f, 0.0f};
   r.run_ms(300);  // the hand keeps closing
   EXPECT_EQ(r.twin->forces(), (ForceCommand{0, 1000, 0, 0, 0}));
-  EXPECT_EQ(r.twin->force_lines(), 1u);  // sent once, not every poll
+  const std::uint64_t lines = r.twin->force_lines();
+  EXPECT_GT(lines, 1u);  // ramped in, not one jump
+  r.run_ms(100);
+  EXPECT_EQ(r.twin->force_lines(), lines);  // a held command is not resent every poll
   HandPose p;
   ASSERT_TRUE(r.dev->read(p));
   EXPECT_GT(p.flexion[0][0], 0.7f);
@@ -164,8 +209,8 @@ TEST(OpenGlovesTwin, StallGoesStaleUnplugGoesLostReplugResumes) {
   r.twin->set_stall(false);
   r.run_ms(20);
   EXPECT_EQ(r.dev->state(), DeviceState::ok);
-  r.dev->write_finger_forces({0.5f, 0.5f, 0.5f, 0.5f, 0.5f});
-  r.run_ms(5);
+  r.hold = {0.5f, 0.5f, 0.5f, 0.5f, 0.5f};
+  r.run_ms(50);
   r.twin->unplug();
   EXPECT_EQ(r.dev->poll(0), IoStatus::disconnected);
   EXPECT_EQ(r.dev->state(), DeviceState::lost);
@@ -178,6 +223,151 @@ TEST(OpenGlovesTwin, StallGoesStaleUnplugGoesLostReplugResumes) {
   EXPECT_EQ(r.dev->state(), DeviceState::ok);
   EXPECT_TRUE(r.dev->read(p));
   EXPECT_EQ(r.twin->forces(), (ForceCommand{500, 500, 500, 500, 500}));  // resent after replug
+}
+
+TEST(FingerForceLimiter, NonFiniteForcesBecomeReleaseAndLevelsAreClamped) {
+  EXPECT_EQ(FingerForceLimiter::to_level(std::numeric_limits<float>::quiet_NaN()), 0);
+  EXPECT_EQ(FingerForceLimiter::to_level(std::numeric_limits<float>::infinity()), 0);
+  EXPECT_EQ(FingerForceLimiter::to_level(-std::numeric_limits<float>::infinity()), 0);
+  EXPECT_EQ(FingerForceLimiter::to_level(-0.5f), 0);
+  EXPECT_EQ(FingerForceLimiter::to_level(7.0f), 1000);
+  EXPECT_EQ(FingerForceLimiter::to_level(0.25f), 250);
+  FingerForceLimits l;
+  l.max_level = 600;
+  l.max_rise_per_s = std::numeric_limits<double>::infinity();
+  FingerForceLimiter lim(l);
+  EXPECT_EQ(lim.step({1000, 4095, 300, 0, 601}, 0, true, 0), (ForceCommand{600, 600, 300, 0, 600}));
+  EXPECT_EQ(lim.stats().clamped, 3u);
+  FingerForceLimits over;
+  over.max_level = 5000;  // beyond the protocol: the protocol's 1000 holds
+  over.max_rise_per_s = std::numeric_limits<double>::infinity();
+  FingerForceLimiter lim2(over);
+  EXPECT_EQ(lim2.step({4095, 1000, 0, 0, 0}, 0, true, 0)[0], 1000);
+}
+
+TEST(FingerForceLimiter, TighteningIsRateLimitedReleasingIsImmediate) {
+  FingerForceLimits l;
+  l.max_rise_per_s = 10'000;  // 10 levels per millisecond
+  l.command_timeout_ns = 0;
+  FingerForceLimiter lim(l);
+  std::int64_t t = 1'000'000'000;
+  EXPECT_EQ(lim.step({1000, 0, 0, 0, 0}, t, true, t)[0], 0);  // first step: nothing to ramp from
+  for (int ms = 1; ms <= 50; ++ms) {
+    t += 1'000'000;
+    EXPECT_EQ(lim.step({1000, 0, 0, 0, 0}, t, true, t)[0], 10 * ms) << ms;
+  }
+  t += 1'000'000;
+  EXPECT_EQ(lim.step({0, 0, 0, 0, 0}, t, true, t)[0], 0);  // let go at once
+  // A long gap between steps does not turn into a jump: one step accounts for max_step_ns at most.
+  t += 5'000'000'000;
+  EXPECT_EQ(lim.step({1000, 0, 0, 0, 0}, t, true, t)[0], 200);
+  // NaN or negative rates never tighten.
+  FingerForceLimits bad;
+  bad.max_rise_per_s = std::numeric_limits<double>::quiet_NaN();
+  FingerForceLimiter lim3(bad);
+  (void)lim3.step({1000, 1000, 1000, 1000, 1000}, 0, true, 0);
+  EXPECT_EQ(lim3.step({1000, 1000, 1000, 1000, 1000}, 1'000'000, true, 1'000'000), (ForceCommand{}));
+}
+
+TEST(FingerForceLimiter, LostDeviceOrStoppedCommandsGiveZeroThenRampAgain) {
+  FingerForceLimits l;
+  l.max_rise_per_s = std::numeric_limits<double>::infinity();
+  l.command_timeout_ns = 100'000'000;
+  FingerForceLimiter lim(l);
+  EXPECT_EQ(lim.step({800, 800, 800, 800, 800}, 0, true, 0)[2], 800);
+  EXPECT_EQ(lim.step({800, 800, 800, 800, 800}, 0, false, 1'000'000), (ForceCommand{}));  // stale/lost
+  EXPECT_EQ(lim.step({800, 800, 800, 800, 800}, 0, true, 50'000'000)[2], 800);
+  EXPECT_EQ(lim.step({800, 800, 800, 800, 800}, 0, true, 150'000'000), (ForceCommand{}));  // commands stopped
+  EXPECT_EQ(lim.stats().released_device, 1u);
+  EXPECT_EQ(lim.stats().released_stale_command, 1u);
+}
+
+TEST(OpenGlovesForce, NanNeverReachesTheSerialBytes) {
+  GloveRig r;
+  ASSERT_TRUE(r.open().ok());
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  r.hold = {1.0f, 1.0f, 1.0f, 1.0f, 1.0f};
+  r.run_ms(100);
+  EXPECT_EQ(r.twin->forces(), (ForceCommand{1000, 1000, 1000, 1000, 1000}));
+  r.hold = {nan, 0.5f, -inf, inf, nan};
+  r.run_ms(50);
+  EXPECT_EQ(r.twin->forces(), (ForceCommand{0, 500, 0, 0, 0}));  // non-finite fingers released
+  const std::string& bytes = r.tap->written;
+  for (const char* bad : {"nan", "NaN", "inf", "-"}) EXPECT_EQ(bytes.find(bad), std::string::npos) << bad;
+  for (const ForceCommand& f : r.force_lines())
+    for (std::uint16_t v : f) EXPECT_LE(v, 1000);
+  EXPECT_EQ(r.twin->bad_force_lines(), 0u);
+  EXPECT_GE(r.dev->stats().force_nonfinite, 50u * 4u);
+}
+
+TEST(OpenGlovesForce, ValuesAreClampedToTheConfiguredCap) {
+  GloveRig r;
+  OpenGlovesOptions o;
+  o.force_limits.max_level = 400;
+  ASSERT_TRUE(r.open({}, o).ok());
+  r.hold = {5.0f, -3.0f, 0.3f, 0.9f, 1e30f};
+  r.run_ms(100);
+  EXPECT_EQ(r.twin->forces(), (ForceCommand{400, 0, 300, 400, 400}));
+  for (const ForceCommand& f : r.force_lines())
+    for (std::uint16_t v : f) EXPECT_LE(v, 400);
+}
+
+TEST(OpenGlovesForce, ForceRampsInAtTheRiseLimit) {
+  GloveRig r;
+  OpenGlovesOptions o;
+  o.force_limits.max_rise_per_s = 5'000;  // 5 levels per ms
+  ASSERT_TRUE(r.open({}, o).ok());
+  r.hold = {1.0f, 0.0f, 0.0f, 0.0f, 0.0f};
+  r.run_ms(400);
+  const auto lines = r.force_lines();
+  ASSERT_GE(lines.size(), 10u);
+  for (std::size_t i = 1; i < lines.size(); ++i) EXPECT_LE(lines[i][0] - lines[i - 1][0], 5 * 12) << i;  // <= 5/ms (lines 10 ms apart at most)
+  EXPECT_EQ(lines.back()[0], 1000);
+  EXPECT_LT(lines.front()[0], 100);
+}
+
+TEST(OpenGlovesForce, StaleGloveGetsZeroUnpluggedGloveGetsNothing) {
+  GloveRig r;
+  ASSERT_TRUE(r.open().ok());
+  r.hold = {0.8f, 0.8f, 0.8f, 0.8f, 0.8f};
+  r.run_ms(100);
+  EXPECT_EQ(r.twin->forces(), (ForceCommand{800, 800, 800, 800, 800}));
+  r.twin->set_stall(true);  // the glove stops talking: no idea where the fingers are
+  r.run_ms(150);
+  EXPECT_EQ(r.dev->state(), DeviceState::stale);
+  EXPECT_EQ(r.twin->forces(), (ForceCommand{}));  // released
+  r.twin->set_stall(false);
+  r.run_ms(100);
+  EXPECT_EQ(r.twin->forces(), (ForceCommand{800, 800, 800, 800, 800}));
+  r.twin->unplug();
+  r.run_ms(5);
+  EXPECT_EQ(r.dev->state(), DeviceState::lost);
+  const int calls = r.tap->write_calls;
+  const std::size_t bytes = r.tap->written.size();
+  r.run_ms(300);  // forces keep being commanded while the glove is gone
+  EXPECT_EQ(r.tap->write_calls, calls);  // not one write attempted
+  EXPECT_EQ(r.tap->written.size(), bytes);
+  r.twin->replug();
+  r.run_ms(600);
+  ASSERT_EQ(r.dev->state(), DeviceState::ok);
+  const auto lines = r.force_lines();
+  // After the replug the force starts again from zero and ramps, it does not jump back to 800.
+  bool saw_ramp = false;
+  for (std::size_t i = 0; i < lines.size(); ++i)
+    if (i > 0 && lines[i - 1][0] == 800 && lines[i][0] < 800) saw_ramp = true;
+  EXPECT_TRUE(saw_ramp);
+  EXPECT_EQ(r.twin->forces(), (ForceCommand{800, 800, 800, 800, 800}));
+}
+
+TEST(OpenGlovesForce, CommandsThatStopReleaseTheFingers) {
+  GloveRig r;
+  ASSERT_TRUE(r.open().ok());
+  r.hold = {1.0f, 1.0f, 1.0f, 1.0f, 1.0f};
+  r.run_ms(100);
+  EXPECT_EQ(r.twin->forces()[0], 1000);
+  r.hold.reset();  // the haptic loop stopped writing
+  r.run_ms(300);
+  EXPECT_EQ(r.twin->forces(), (ForceCommand{}));
 }
 
 TEST(OpenGlovesTwin, PermissionDeniedAndSilentPortsAreClearErrors) {
@@ -252,6 +442,8 @@ TEST(OpenGlovesPty, TermiosBackendCarriesLinesBothWays) {
   });
   OpenGlovesOptions o;
   o.handshake_timeout_ns = 1'000'000'000;
+  o.stale_after_ns = 10'000'000'000;  // the scripted glove stops sending; a loaded machine is slow
+  o.force_limits.max_rise_per_s = std::numeric_limits<double>::infinity();  // the whole line at once
   auto dev = open_opengloves(pty.slave(), clock, o);
   glove.join();
   ASSERT_TRUE(dev.ok()) << dev.error().message;

@@ -4,7 +4,9 @@
 // Threading: the glove is read on its own I/O thread (start(), or call poll() yourself) and each
 // decoded line is published through a wait-free triple buffer; read() takes the newest pose from
 // any one consumer thread. write_finger_forces() is real-time safe (one atomic store); the I/O
-// thread sends the command when it changes. A lost glove is reopened by the I/O thread.
+// thread passes it through the FingerForceLimiter (NaN -> release, clamp, rise rate, zero while the
+// glove is stale or the commands stop) and sends the limited command when it changes. A lost glove
+// gets nothing; it is reopened by the I/O thread and its force ramps in again from zero.
 #pragma once
 
 #include <array>
@@ -17,6 +19,7 @@
 #include "tactus/core/device.hpp"
 #include "tactus/core/result.hpp"
 #include "tactus/core/triple_buffer.hpp"
+#include "tactus/drivers/finger_force_limiter.hpp"
 #include "tactus/drivers/opengloves_protocol.hpp"
 #include "tactus/drivers/transport.hpp"
 
@@ -28,6 +31,8 @@ struct OpenGlovesOptions {
   std::int64_t stale_after_ns = 100'000'000;   // no line for this long: DeviceState::stale
   std::int64_t reconnect_interval_ns = 500'000'000;
   bool invert_curl = false;                    // some builds report 0 = closed
+  /// The finger-force safety limiter every servo command passes (cap, rise rate, stale release).
+  opengloves::FingerForceLimits force_limits{};
 };
 
 struct OpenGlovesStats {
@@ -35,6 +40,8 @@ struct OpenGlovesStats {
   std::uint64_t bad_lines = 0;  // rejected by the decoder
   std::uint64_t overlong_lines = 0;
   std::uint64_t force_writes = 0;
+  std::uint64_t force_nonfinite = 0;  // finger forces given as NaN or infinity (sent as 0)
+  opengloves::FingerForceLimiterStats force_limiter{};
   std::uint64_t reconnects = 0;
   opengloves::DecodeResult last_error{};
 };
@@ -51,7 +58,9 @@ class OpenGlovesDevice final : public HandPoseSource {
   bool read(HandPose& out) noexcept override;
   [[nodiscard]] DeviceState state() const noexcept override;
 
-  /// Finger forces 0..1 (thumb..pinky), 1 = the servo holds the finger. Real-time safe.
+  /// Finger forces 0..1 (thumb..pinky), 1 = the servo holds the finger. Real-time safe. NaN or
+  /// infinity releases that finger; out-of-range values are clamped; call it every haptic tick
+  /// (no new command for force_limits.command_timeout_ns releases every finger).
   void write_finger_forces(const std::array<float, opengloves::kFingers>& force01) noexcept;
 
   /// I/O side: reads what has arrived (waiting at most timeout_us), publishes decoded lines, sends
@@ -64,14 +73,19 @@ class OpenGlovesDevice final : public HandPoseSource {
   /// Reopens after a loss (the I/O thread does this by itself every reconnect_interval_ns).
   [[nodiscard]] IoStatus reconnect() noexcept;
   /// Counters (owned by the I/O thread: read them there or after stop()).
-  [[nodiscard]] const OpenGlovesStats& stats() const noexcept { return stats_; }
+  [[nodiscard]] OpenGlovesStats stats() const noexcept {
+    OpenGlovesStats s = stats_;
+    s.force_nonfinite = force_nonfinite_.load(std::memory_order_relaxed);
+    s.force_limiter = limiter_.stats();
+    return s;
+  }
   /// The newest raw decoded line (I/O thread).
   [[nodiscard]] const opengloves::Sample& last_sample() const noexcept { return last_sample_; }
 
  private:
   OpenGlovesDevice(std::unique_ptr<SerialTransport> t, Clock& clock, const OpenGlovesOptions& opts);
   void on_line(std::string_view line) noexcept;
-  void send_force_if_changed() noexcept;
+  void send_force() noexcept;
 
   std::unique_ptr<SerialTransport> transport_;
   Clock& clock_;
@@ -84,7 +98,10 @@ class OpenGlovesDevice final : public HandPoseSource {
   std::atomic<std::int64_t> last_line_ns_{0};
   std::atomic<DeviceState> state_{DeviceState::stale};
   std::atomic<std::uint64_t> force_packed_{0};  // 5 x 12-bit forces, bit 63 = set
-  std::uint64_t force_sent_ = ~std::uint64_t{0};
+  std::atomic<std::int64_t> force_t_ns_{0};      // when the command was written
+  std::atomic<std::uint64_t> force_nonfinite_{0};
+  opengloves::FingerForceLimiter limiter_;       // I/O thread
+  std::uint64_t force_sent_ = ~std::uint64_t{0};  // the limited command last sent
   std::int64_t next_reconnect_ns_ = 0;
   OpenGlovesStats stats_{};
   std::atomic<bool> running_{false};

@@ -243,14 +243,17 @@ bool sweep_triangle(const PackedTriangle<T>& tri, const V3<T>& p, const V3<T>& d
   if (h0 < -tol && h1 < -tol) return false;
   const T dlen2 = dot(d, d);
   {
-    // Bounding-sphere reject: the triangle's circumsphere about its centroid against the sphere
-    // swept over the motion (cheaper than the exact tests below, and most candidates fail it).
+    // Bounding-sphere reject: the triangle's circumsphere about its centroid against the capsule
+    // the sphere sweeps (cheaper than the exact tests below, and most candidates fail it).
     const V3<T> c = tri.v0 + (tri.e1 + tri.e2) * (T(1) / T(3));
     const V3<T> c0 = tri.v0 - c, c1 = c0 + tri.e1, c2 = c0 + tri.e2;
     const T rho2 = std::max({dot(c0, c0), dot(c1, c1), dot(c2, c2)});
-    const V3<T> m = p + d * T(0.5) - c;
-    const T reach = std::sqrt(rho2) + top + T(0.5) * std::sqrt(dlen2);
-    if (dot(m, m) > reach * reach) return false;
+    const V3<T> m = c - p;
+    const T md = dot(m, d);
+    const T s = dlen2 > 0 ? std::clamp(md / dlen2, T(0), T(1)) : T(0);
+    const V3<T> e = m - d * s;
+    const T reach = std::sqrt(rho2) + top;
+    if (dot(e, e) > reach * reach * T(1.0001)) return false;
   }
   if (h0 >= -tol && h0 <= top) {
     T wa, wb, wc;
@@ -377,6 +380,7 @@ TriangleBvh<T> TriangleBvh<T>::build(const std::vector<Vec3>& positions, const s
   const double eps = static_cast<double>(std::numeric_limits<T>::epsilon());
   bvh.tol_ = static_cast<T>(std::max(16.0 * eps * max_coord, 1e-12));
   bvh.margin_ = static_cast<float>(64.0 * static_cast<double>(std::numeric_limits<float>::epsilon()) * max_coord + 1e-9);
+  double max_edge = 0.0;
   if (!prims.empty()) {
     bvh.nodes_.reserve(prims.size());  // about 0.6 per triangle are used; untouched capacity costs no memory
     bvh.nodes_.emplace_back();
@@ -395,8 +399,12 @@ TriangleBvh<T> TriangleBvh<T>::build(const std::vector<Vec3>& positions, const s
       pt.e2 = to_v3<T>(c - a);
       pt.n = to_v3<T>(normalized(cross(b - a, c - a)));
       bvh.source_index_[i] = t;
+      max_edge = std::max({max_edge, norm(b - a), norm(c - a), norm(c - b)});
     }
   }
+  // Cached clearances and the sweep's own acceptance (within radius + tol, a point proxy's
+  // barycentric slack of 1e-6 reaching 3e-6 of an edge) both carry rounding of a few ulps.
+  bvh.guard_ = static_cast<T>(8.0 * static_cast<double>(bvh.tol_) + 4e-6 * max_edge);
   bvh.stats_.triangles = bvh.tris_.size();
   bvh.stats_.nodes = bvh.nodes_.size();
   bvh.stats_.node_bytes = bvh.nodes_.size() * sizeof(BvhNode);
@@ -407,18 +415,22 @@ TriangleBvh<T> TriangleBvh<T>::build(const std::vector<Vec3>& positions, const s
 }
 
 template <class T>
-bool TriangleBvh<T>::test_leaf(const BvhNode& node, const V3<T>& p, const V3<T>& d, T radius,
-                               SweepHit<T>& hit) const noexcept {
-  bool found = false;
-  for (std::uint32_t i = node.index; i < node.index + node.count; ++i) {
-    Feature f = Feature::none;
-    if (sweep_triangle(tris_[i], p, d, radius, tol_, hit.toi, hit.normal, f)) {
-      hit.feature = f;
-      hit.triangle = source_index_[i];
-      found = true;
-    }
-  }
-  return found;
+bool TriangleBvh<T>::test_one(std::uint32_t i, const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>& hit,
+                              bool& found, std::uint32_t& best) const noexcept {
+  // sweep_triangle keeps a contact only when strictly earlier than its bound; one bound step up
+  // lets a lower index win a tie, as it does when the triangles are tested in index order.
+  T bound = hit.toi;
+  if (found && i < best) bound = std::nextafter(bound, std::numeric_limits<T>::infinity());
+  V3<T> n;
+  Feature f = Feature::none;
+  if (!sweep_triangle(tris_[i], p, d, radius, tol_, bound, n, f)) return false;
+  hit.toi = bound;
+  hit.normal = n;
+  hit.feature = f;
+  hit.triangle = source_index_[i];
+  best = i;
+  found = true;
+  return true;
 }
 
 template <class T>
@@ -440,16 +452,17 @@ bool TriangleBvh<T>::sweep(const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>
   std::array<Entry, kMaxDepth + 4> stack;
   int top = 0;
   bool found = false;
+  std::uint32_t best = 0;
   const T root_entry = box_entry(nodes_[0], p, inv, flat, grow, hit.toi);
   if (root_entry > hit.toi) return false;
   stack[0] = {0, root_entry};
   top = 1;
   while (top > 0) {
     const Entry e = stack[static_cast<std::size_t>(--top)];
-    if (e.entry > hit.toi || (e.entry == hit.toi && found)) continue;
+    if (e.entry > hit.toi) continue;  // a node entered at the best toi may hold a lower index
     const BvhNode& n = nodes_[e.node];
     if (n.count > 0) {
-      found |= test_leaf(n, p, d, radius, hit);
+      for (std::uint32_t i = n.index; i < n.index + n.count; ++i) test_one(i, p, d, radius, hit, found, best);
       continue;
     }
     const std::uint32_t c0 = n.index, c1 = n.index + 1;
@@ -470,6 +483,79 @@ bool TriangleBvh<T>::sweep(const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>
     } else if (h1) {
       stack[static_cast<std::size_t>(top++)] = {c1, t1};
     }
+  }
+  return found;
+}
+
+template <class T>
+bool TriangleBvh<T>::fill_cache(SweepCache<T>& cache, const V3<T>& centre, T radius, T margin) const noexcept {
+  ++cache.fills;
+  cache.invalidate();
+  const T keep = margin;  // clearance up to which a triangle enters the cache
+  // Node boxes are rounded outward; the reach has slack for the rounding of the distance itself.
+  const T reach = (radius + margin + guard_) * T(1.0001) + static_cast<T>(margin_);
+  const T reach2 = reach * reach;
+  std::array<std::uint32_t, kMaxDepth + 4> stack;
+  int top = 0;
+  stack[static_cast<std::size_t>(top++)] = 0;
+  std::uint32_t count = 0;
+  while (top > 0) {
+    const BvhNode& n = nodes_[stack[static_cast<std::size_t>(--top)]];
+    if (box_distance2(n, centre) > reach2) continue;
+    if (n.count == 0) {
+      stack[static_cast<std::size_t>(top++)] = n.index;
+      stack[static_cast<std::size_t>(top++)] = n.index + 1;
+      continue;
+    }
+    for (std::uint32_t i = n.index; i < n.index + n.count; ++i) {
+      const PackedTriangle<T>& t = tris_[i];
+      T wa, wb, wc;
+      const V3<T> q = closest_point_on_triangle(centre, t.v0, t.v0 + t.e1, t.v0 + t.e2, wa, wb, wc);
+      const T c = length(centre - q) - radius - guard_;
+      if (!(c <= keep)) continue;
+      if (count == SweepCache<T>::kCapacity) {
+        ++cache.overflows;
+        return false;
+      }
+      cache.entries[count++] = {c, i};
+    }
+  }
+  std::sort(cache.entries.begin(), cache.entries.begin() + count,
+            [](const typename SweepCache<T>::Entry& a, const typename SweepCache<T>::Entry& b) {
+              return a.clearance < b.clearance;
+            });
+  cache.centre = centre;
+  cache.radius = radius;
+  cache.margin = margin;
+  cache.count = count;
+  return true;
+}
+
+template <class T>
+bool TriangleBvh<T>::sweep_cached(const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>& hit, SweepCache<T>& cache,
+                                  T margin) const noexcept {
+  if (nodes_.empty()) return false;
+  const T len = length(d);
+  if (!(len * 2 <= margin)) return sweep(p, d, radius, hit);
+  T shift = cache.radius == radius ? length(p - cache.centre) : std::numeric_limits<T>::infinity();
+  if (!(shift + len <= cache.margin)) {
+    // Centre the new cache on the motion: it serves every later motion within margin of it.
+    const V3<T> c = p + d * T(0.5);
+    if (!fill_cache(cache, c, radius, margin)) return sweep(p, d, radius, hit);
+    shift = length(p - cache.centre);
+    if (!(shift + len <= cache.margin)) return sweep(p, d, radius, hit);  // rounding
+  }
+  ++cache.served;
+  // A triangle outside the cache is farther than radius + margin from the centre, so farther than
+  // radius + |d| (+ slack) from p; one inside it can be touched only if its clearance from the
+  // centre is at most |p - centre| + |d|.
+  const T limit = shift + len;
+  bool found = false;
+  std::uint32_t best = 0;
+  for (std::uint32_t k = 0; k < cache.count; ++k) {
+    const auto& e = cache.entries[k];
+    if (e.clearance > limit) break;
+    test_one(e.packed, p, d, radius, hit, found, best);
   }
   return found;
 }

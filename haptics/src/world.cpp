@@ -19,6 +19,7 @@ struct Object {
   std::vector<Vec3> positions;      // world frame, for force shading
   std::vector<Vec3> normals;        // world frame, one per position (may be zero)
   std::vector<std::uint32_t> indices;
+  mutable SweepCache<T> cache;      // query state of the one proxy (tick thread only)
 };
 
 struct Constraint {
@@ -172,13 +173,16 @@ struct HapticWorld::Impl {
   bool sweep_all(const std::vector<Object<T>>& objs, const Vec3& p, const Vec3& d, Hit& hit) const noexcept {
     bool found = false;
     const T r = static_cast<T>(radius_m);
+    const T cache_margin = static_cast<T>(opts.query_cache_margin_m);
     const V3<T> dt = to_v3<T>(d);
     for (std::size_t i = 0; i < objs.size(); ++i) {
       const Object<T>& o = objs[i];
       SweepHit<T> h;
       h.toi = static_cast<T>(hit.toi);
       const V3<T> pl = to_v3<T>(p - o.origin);
-      const bool got = opts.use_bvh ? o.bvh.sweep(pl, dt, r, h) : o.bvh.sweep_brute(pl, dt, r, h);
+      const bool got = !opts.use_bvh                    ? o.bvh.sweep_brute(pl, dt, r, h)
+                       : opts.query_cache_margin_m > 0.0 ? o.bvh.sweep_cached(pl, dt, r, h, o.cache, cache_margin)
+                                                         : o.bvh.sweep(pl, dt, r, h);
       if (got && static_cast<double>(h.toi) <= hit.toi) {
         hit.toi = static_cast<double>(h.toi);
         hit.normal = normalized(to_vec3(h.normal));
@@ -203,6 +207,7 @@ struct HapticWorld::Impl {
 
   template <class T>
   void reset_t(const std::vector<Object<T>>& objs, const Vec3& device) noexcept {
+    for (const Object<T>& o : objs) o.cache.invalidate();
     Vec3 p = device;
     if (radius_m > 0.0) {
       for (int it = 0; it < 4; ++it) {
@@ -499,6 +504,9 @@ Result<HapticWorld> HapticWorld::build(const Scene& scene, const WorldOptions& o
   }
   if (opts.max_iterations < 1 || opts.max_iterations > 32) {
     return Error{"haptic world: max_iterations = " + std::to_string(opts.max_iterations) + " must be in 1..32"};
+  }
+  if (!std::isfinite(opts.query_cache_margin_m) || opts.query_cache_margin_m < 0.0) {
+    return Error{"haptic world: query_cache_margin_m must be finite and >= 0"};
   }
   if (opts.passivity_delay_ticks < 0 || opts.passivity_delay_ticks > static_cast<int>(kHistory) - 2) {
     return Error{"haptic world: passivity_delay_ticks = " + std::to_string(opts.passivity_delay_ticks) +

@@ -5,6 +5,7 @@ tactus_add_test(NAME haptics_tests SOURCES
   limiter_test.cpp
   stability_test.cpp
   replay_test.cpp
+  cache_test.cpp
   LIBS tactus::haptics)
 
 # Replaces global operator new to count allocations: its own executable.

@@ -9,6 +9,7 @@
 // are floats rounded outward, so pruning is conservative for either T.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -64,6 +65,35 @@ struct BvhStats {
   std::size_t triangle_bytes = 0;     // packed triangle geometry (replaces the mesh for queries)
 };
 
+/// Per-query-stream cache of the triangles near a point, for sweeps that stay close to where the
+/// previous ones were (the proxy moves a fraction of a millimetre per tick). Filled by
+/// TriangleBvh::sweep_cached() from one sphere query: every triangle whose distance from `centre`
+/// is within radius + margin, with a lower bound on that distance minus the radius (its
+/// clearance), sorted by clearance. A sweep from p by d with |p - centre| + |d| <= margin can only
+/// touch a triangle whose clearance is at most |p - centre| + |d|, so it tests that prefix and
+/// nothing else. Fixed capacity; it lives with the caller (one per object and proxy), is filled
+/// inside the tick without allocating, and a sweep it cannot serve falls back to the full walk.
+template <class T>
+struct SweepCache {
+  static constexpr std::uint32_t kCapacity = 512;
+  struct Entry {
+    T clearance;           // lower bound of distance(triangle, centre) - radius, minus rounding slack
+    std::uint32_t packed;  // index into the packed triangles
+  };
+  V3<T> centre{};
+  T radius = -1;           // proxy radius it was filled for; < 0: empty
+  T margin = 0;
+  std::uint32_t count = 0;
+  std::uint64_t fills = 0;      // statistics: sphere queries run
+  std::uint64_t overflows = 0;  // fills that exceeded the capacity (sweep went to the full walk)
+  std::uint64_t served = 0;     // sweeps answered from the cache
+  std::array<Entry, kCapacity> entries{};
+  void invalidate() noexcept {
+    radius = -1;
+    count = 0;
+  }
+};
+
 template <class T>
 class TriangleBvh {
  public:
@@ -81,6 +111,11 @@ class TriangleBvh {
   /// before `hit.toi` (pass hit.toi = 1 for the whole motion). A sphere that already touches a
   /// triangle and moves into it hits at toi 0; one that touches and moves away ignores it.
   bool sweep(const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>& hit) const noexcept;
+  /// Same result as sweep() (bit for bit), served from `cache` when the motion stays within
+  /// `margin` of the cache's centre (refilled around the motion otherwise). Motions longer than
+  /// margin / 2 and fills that overflow the cache go to sweep().
+  bool sweep_cached(const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>& hit, SweepCache<T>& cache,
+                    T margin) const noexcept;
   /// Same result, testing every triangle (no hierarchy).
   bool sweep_brute(const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>& hit) const noexcept;
   /// Nearest triangle to p closer than max_distance.
@@ -92,7 +127,11 @@ class TriangleBvh {
   [[nodiscard]] const std::vector<BvhNode>& nodes() const noexcept { return nodes_; }
 
  private:
-  bool test_leaf(const BvhNode& node, const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>& hit) const noexcept;
+  // Tests packed triangle i; keeps the earliest toi and, on equal toi, the lowest packed index, so
+  // every traversal order gives the result of testing the triangles in index order.
+  bool test_one(std::uint32_t i, const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>& hit, bool& found,
+                std::uint32_t& best) const noexcept;
+  bool fill_cache(SweepCache<T>& cache, const V3<T>& centre, T radius, T margin) const noexcept;
 
   std::vector<BvhNode> nodes_;
   std::vector<PackedTriangle<T>> tris_;
@@ -100,9 +139,12 @@ class TriangleBvh {
   BvhStats stats_;
   T tol_ = 0;     // touching tolerance, a few ulps of the largest coordinate
   float margin_ = 0;  // added to node bounds in sweeps, covers float rounding of the ray
+  T guard_ = 0;       // rounding slack of cached clearances (tolerance + point-proxy edge slack)
 };
 
-/// Sweep of one sphere against one triangle's front shell; exposed for tests. `best` is the
+/// Sweep of one sphere against one triangle's front shell; exposed for tests.
+/// Whatever `best`, it returns true only for a contact within radius + tol of the motion segment
+/// (plus, for a point proxy, 3e-6 of the triangle's longest edge), which the cache relies on. `best` is the
 /// earliest toi found so far; returns true (and lowers best) when this triangle is hit earlier.
 template <class T>
 bool sweep_triangle(const PackedTriangle<T>& tri, const V3<T>& p, const V3<T>& d, T radius, T tol, T& best,

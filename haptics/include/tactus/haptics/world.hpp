@@ -22,6 +22,10 @@ namespace tactus::haptics {
 struct WorldOptions {
   bool use_float = false;       // geometry queries in single precision (proxy state stays double)
   bool use_bvh = true;          // false: test every triangle (reference and benchmarks)
+  /// Sweeps are served from a per-object cache of the triangles within proxy radius + this
+  /// margin of a recent motion while the motion stays inside it (same results as the full walk,
+  /// bit for bit); 0 turns the cache off. Only with use_bvh.
+  double query_cache_margin_m = 0.002;
   bool rebase_origin = true;    // store each object's geometry relative to its own centre
   bool friction = true;         // Coulomb friction from the materials
   bool force_shading = true;    // honour each material's force_shading flag

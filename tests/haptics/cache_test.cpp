@@ -1,0 +1,166 @@
+// The sweep cache (SweepCache, WorldOptions::query_cache_margin_m) must not change any result:
+// every sweep it serves returns what the full BVH walk and brute force return, bit for bit
+// (earliest time of impact, and on a tie the lowest packed triangle, whatever the order).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "helpers.hpp"
+#include "tactus/core/mesh.hpp"
+#include "tactus/haptics/bvh.hpp"
+#include "tactus/haptics/torus_path.hpp"
+
+namespace tactus::haptics {
+namespace {
+
+template <class T>
+bool same(const SweepHit<T>& a, const SweepHit<T>& b) {
+  return a.toi == b.toi && a.triangle == b.triangle && a.feature == b.feature && a.normal.x == b.normal.x &&
+         a.normal.y == b.normal.y && a.normal.z == b.normal.z;
+}
+
+// A random walk near the torus surface: small steps (the cache serves them), every 7th query a
+// jump that leaves the margin, every 11th a long motion (full walk), radii 0 and 10 mm.
+template <class T>
+void cached_sweeps_match() {
+  const Mesh m = make_torus(0.5, 0.15, 120, 40);
+  const auto bvh = TriangleBvh<T>::build(m.positions, m.indices);
+  SweepCache<T> cache;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), ang(0.0, 6.283185307179586);
+  double th = 0.3, ph = 0.2, h = 0.012;
+  int hits = 0, served_before = 0;
+  for (int i = 0; i < 8000; ++i) {
+    const T r = static_cast<T>(i % 5 == 0 ? 0.0 : 0.01);
+    if (i % 7 == 0) {
+      th = ang(rng);
+      ph = ang(rng);
+    } else {
+      th += 0.0005 * u(rng);
+      ph += 0.002 * u(rng);
+    }
+    h = std::clamp(h + 0.0005 * u(rng), -0.02, 0.03);
+    const double rr = 0.15 + h;
+    const Vec3 pw{(0.5 + rr * std::cos(ph)) * std::cos(th), (0.5 + rr * std::cos(ph)) * std::sin(th), rr * std::sin(ph)};
+    const double scale = i % 11 == 0 ? 0.2 : 0.0008;
+    const V3<T> p = to_v3<T>(pw), d = to_v3<T>(Vec3{u(rng), u(rng), u(rng)} * scale);
+    SweepHit<T> a, b, c;
+    const bool ha = bvh.sweep_cached(p, d, r, a, cache, T(0.003));
+    const bool hb = bvh.sweep(p, d, r, b);
+    const bool hc = bvh.sweep_brute(p, d, r, c);
+    ASSERT_EQ(ha, hc) << "query " << i;
+    ASSERT_EQ(hb, hc) << "query " << i;
+    if (ha) {
+      ++hits;
+      ASSERT_TRUE(same(a, c)) << "query " << i << ": cached toi " << a.toi << " tri " << a.triangle << ", brute toi "
+                              << c.toi << " tri " << c.triangle;
+      ASSERT_TRUE(same(b, c)) << "query " << i << ": bvh toi " << b.toi << " tri " << b.triangle;
+    }
+    if (i == 3999) served_before = static_cast<int>(cache.served);
+  }
+  EXPECT_GT(hits, 800);
+  EXPECT_GT(served_before, 1200) << "the walk must actually be served from the cache";
+  EXPECT_GT(cache.fills, 800u) << "and leave it often";
+}
+
+TEST(SweepCache, MatchesFullWalkAndBruteForceDouble) { cached_sweeps_match<double>(); }
+TEST(SweepCache, MatchesFullWalkAndBruteForceFloat) { cached_sweeps_match<float>(); }
+
+TEST(SweepCache, OverflowFallsBackToTheFullWalk) {
+  // A fine torus: a 10 mm proxy has more than kCapacity triangles within 50 mm of the margin.
+  const Mesh m = make_torus(0.5, 0.15, 600, 200);
+  const auto bvh = TriangleBvh<double>::build(m.positions, m.indices);
+  SweepCache<double> cache;
+  const V3<double> p{0.0, 0.5 + 0.15 + 0.0101, 0.0}, d{0.0, -0.001, 0.0};
+  SweepHit<double> a, b;
+  ASSERT_TRUE(bvh.sweep_cached(p, d, 0.01, a, cache, 0.05));
+  ASSERT_TRUE(bvh.sweep(p, d, 0.01, b));
+  EXPECT_TRUE(same(a, b));
+  EXPECT_EQ(cache.overflows, 1u);
+  EXPECT_EQ(cache.served, 0u);
+}
+
+struct Trace {
+  std::vector<TickOutput> out;
+};
+
+Trace run_path(const Scene& scene, WorldOptions o, double seconds, bool adversarial) {
+  HapticWorld w = test::world_or_die(scene, o);
+  const TorusPath path;
+  w.reset(path.position(0.0));
+  Trace tr;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const auto n = static_cast<int>(seconds * 1000.0);
+  for (int i = 0; i < n; ++i) {
+    const double t = i * 1e-3;
+    Vec3 g = path.position(t), v = path.velocity(t);
+    if (adversarial) {
+      // Jumps of up to 20 mm each tick, in and out of the surface: every tick leaves the margin.
+      g += Vec3{u(rng), u(rng), u(rng)} * 0.02;
+      v = Vec3{u(rng), u(rng), u(rng)} * 20.0;
+    }
+    tr.out.push_back(w.tick(g, v, 1e-3));
+  }
+  return tr;
+}
+
+void expect_identical(const Trace& a, const Trace& b, const char* what) {
+  ASSERT_EQ(a.out.size(), b.out.size());
+  std::size_t contacts = 0;
+  for (std::size_t i = 0; i < a.out.size(); ++i) {
+    const TickOutput &x = a.out[i], &y = b.out[i];
+    contacts += x.contacts > 0;
+    ASSERT_TRUE(x.force_n.x == y.force_n.x && x.force_n.y == y.force_n.y && x.force_n.z == y.force_n.z &&
+                x.proxy_m.x == y.proxy_m.x && x.proxy_m.y == y.proxy_m.y && x.proxy_m.z == y.proxy_m.z &&
+                x.contacts == y.contacts && x.stuck == y.stuck && x.object == y.object)
+        << what << ": tick " << i << " force " << x.force_n.x << "," << x.force_n.y << "," << x.force_n.z << " vs "
+        << y.force_n.x << "," << y.force_n.y << "," << y.force_n.z;
+  }
+  EXPECT_GT(contacts, a.out.size() / 4) << what << ": the path must be in contact much of the time";
+}
+
+WorldOptions options(bool use_float, double margin, bool bvh = true) {
+  WorldOptions o;
+  o.use_float = use_float;
+  o.query_cache_margin_m = margin;
+  o.use_bvh = bvh;
+  return o;
+}
+
+TEST(SweepCache, WholeScriptedTorusPathIsIdenticalToBruteForce) {
+  const Scene s = torus_bench_scene(30, 10);
+  for (bool fl : {false, true}) {
+    const Trace brute = run_path(s, options(fl, 0.0, false), 10.0, false);
+    expect_identical(run_path(s, options(fl, 0.002), 10.0, false), brute, fl ? "float cached" : "double cached");
+    expect_identical(run_path(s, options(fl, 0.0), 10.0, false), brute, fl ? "float bvh" : "double bvh");
+  }
+}
+
+TEST(SweepCache, WholeScriptedTorusPathOn134kTrianglesIsIdenticalToTheFullWalk) {
+  const Scene s = torus_bench_scene(607, 111);
+  for (bool fl : {false, true}) {
+    const Trace full = run_path(s, options(fl, 0.0), 10.0, false);
+    for (double margin : {0.002, 0.0005, 0.02}) expect_identical(run_path(s, options(fl, margin), 10.0, false), full, "cached");
+  }
+}
+
+TEST(SweepCache, AdversarialMotionLeavingTheMarginEveryTickIsIdentical) {
+  const Scene s = torus_bench_scene(120, 40);
+  for (bool fl : {false, true}) {
+    const Trace brute = run_path(s, options(fl, 0.0, false), 3.0, true);
+    expect_identical(run_path(s, options(fl, 0.002), 3.0, true), brute, "adversarial cached");
+    expect_identical(run_path(s, options(fl, 0.0), 3.0, true), brute, "adversarial bvh");
+  }
+}
+
+TEST(SweepCache, NegativeOrNonFiniteMarginIsASetupError) {
+  const Scene s = torus_bench_scene(30, 10);
+  EXPECT_FALSE(HapticWorld::build(s, options(false, -1.0)).ok());
+  EXPECT_FALSE(HapticWorld::build(s, options(false, std::nan(""))).ok());
+}
+
+}  // namespace
+}  // namespace tactus::haptics

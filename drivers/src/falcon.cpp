@@ -223,7 +223,7 @@ bool FalconDevice::send_command(const Command& c) noexcept {
   return false;
 }
 
-IoStatus FalconDevice::receive_reply(Reply& out, std::int64_t budget_us, int max_reads) noexcept {
+IoStatus FalconDevice::receive_reply(Reply& out, std::int64_t budget_us, int max_reads, std::int64_t* t_arrived) noexcept {
   std::array<std::uint8_t, 4 * kUsbPacketBytes> packet{};
   std::array<std::uint8_t, 4 * kUsbPacketBytes> data{};
   const std::int64_t deadline = clock_.now_ns() + budget_us * 1000;
@@ -234,11 +234,14 @@ IoStatus FalconDevice::receive_reply(Reply& out, std::int64_t budget_us, int max
     const IoResult r = transport_->bulk_read(kEndpointIn, packet, std::clamp<std::int64_t>(left_us, 0, budget_us));
     if (r.status != IoStatus::ok && r.status != IoStatus::timeout) return r.status;
     const std::size_t n = strip_ftdi_status(std::span(packet).first(r.bytes), data);
+    // When the bytes reached the host: the transport's stamp where it has one, else now.
+    const std::int64_t t_bytes = r.t_ready_ns >= 0 ? r.t_ready_ns : clock_.now_ns();
     assembler_.push(std::span(data).first(n), [&](const Frame& f) {
       Reply s;
       if (decode_reply(f, s)) {
         out = s;  // several frames (a late reply and a fresh one): keep the newest
         got = true;
+        if (t_arrived) *t_arrived = t_bytes;
         ++stats_.frames;
       } else {
         ++stats_.bad_frames;
@@ -257,7 +260,8 @@ bool FalconDevice::read(DeviceSample& out) noexcept {
     if (!send_command(command_)) return false;
   }
   Reply st;
-  const IoStatus r = receive_reply(st, opts_.read_budget_us, 4);
+  std::int64_t t_arrived = -1;
+  const IoStatus r = receive_reply(st, opts_.read_budget_us, 4, &t_arrived);
   if (r != IoStatus::ok) {
     if (r != IoStatus::timeout) {
       fail(r);
@@ -275,17 +279,21 @@ bool FalconDevice::read(DeviceSample& out) noexcept {
     ++stats_.bad_frames;  // encoder values no pose of the mechanism can have
     return false;
   }
+  // The sample is stamped when its reply reached the host (on a simulated bus exactly, on libusb
+  // when the read saw it), never later than now and never before the previous sample.
   const std::int64_t now = clock_.now_ns();
+  std::int64_t t_sample = t_arrived >= 0 && t_arrived <= now ? t_arrived : now;
+  if (have_position_ && t_sample < last_.t_ns) t_sample = last_.t_ns;
   Vec3 v = last_.velocity_m_per_s;
-  if (have_position_ && now > last_.t_ns) {
-    const double dt = static_cast<double>(now - last_.t_ns) * 1e-9;
+  if (have_position_ && t_sample > last_.t_ns) {
+    const double dt = static_cast<double>(t_sample - last_.t_ns) * 1e-9;
     const Vec3 raw = (p - last_position_) / dt;
     const double alpha = 1.0 - std::exp(-6.283185307179586 * opts_.velocity_filter_hz * dt);
     v = v + (raw - v) * alpha;
   } else if (!have_position_) {
     v = {};
   }
-  last_.t_ns = now;
+  last_.t_ns = t_sample;
   last_.position_m = p;
   last_.velocity_m_per_s = v;
   last_.buttons = st.buttons;

@@ -63,14 +63,16 @@ int latency_command(const LatencyFlags& lf) {
   if (!report) return fail(report.error().message);
   runtime::SessionReport& r = *report;
 
-  // A simulated device's samples are stamped when the driver receives them; its ground truth tells
-  // how old they already were. The input-to-force distribution then runs from the physical sample.
+  // Samples are stamped when their bytes reach the host; a simulated device's ground truth tells
+  // how old they already were then (the transport delay: the true trajectory against the decoded
+  // positions at their arrival stamps). The input-to-force distribution then runs from the
+  // physical sample, and the age at force time is measured by the same alignment at t_force.
   Histogram driver_input_to_force = r.input_to_force_ns;
-  std::optional<double> transport_delay_ns;
+  std::optional<double> transport_delay_ns, age_at_force_ns;
   if (sd.truth) {
-    if (auto d = runtime::motion_aligned_delay_ns(r.ticks)) {
-      const double recv_to_force_p50 = r.input_to_force_ns.quantile(0.5);
-      transport_delay_ns = std::max(0.0, *d - recv_to_force_p50);
+    age_at_force_ns = runtime::motion_aligned_delay_ns(r.ticks, runtime::AlignAt::force);
+    if (auto d = runtime::motion_aligned_delay_ns(r.ticks, runtime::AlignAt::sample)) {
+      transport_delay_ns = std::max(0.0, *d);
       Histogram shifted;
       for (const auto& t : r.ticks)
         if (t.state == DeviceState::ok && t.t_sample_ns > 0 && t.t_force_ns - t.t_sample_ns < 1'000'000'000)
@@ -106,7 +108,9 @@ int latency_command(const LatencyFlags& lf) {
   const double e2e_p99 = (r.input_to_force_ns.quantile(0.99) + r.motion_to_photon_ns.quantile(0.99)) / 1e6;
   std::printf("  end to end (input→force p99 + motion→photon p99) %.2f ms (budget < 100 ms) %s\n", e2e_p99,
               e2e_p99 < 100 ? "ok" : "OVER");
-  if (transport_delay_ns) std::printf("  transport delay of the simulated device: %.1f µs\n", *transport_delay_ns / 1e3);
+  if (transport_delay_ns)
+    std::printf("  transport delay of the simulated device (motion-aligned): %.1f µs; sample age at force %.1f µs\n",
+                *transport_delay_ns / 1e3, age_at_force_ns ? *age_at_force_ns / 1e3 : 0.0);
   if (ct) {
     if (ct->error.empty()) {
       const Percentiles c = ct->latency_ns.summary(1000.0), o = r.haptic.period_error_ns.summary(1000.0);
@@ -128,6 +132,7 @@ int latency_command(const LatencyFlags& lf) {
                         {"clocksource", env.clocksource}, {"cpus", env.cpus}};
     j["injected_latency_us"] = f.inject_latency_ms * 1000.0;
     if (transport_delay_ns) j["transport_delay_us"] = *transport_delay_ns / 1e3;
+    if (age_at_force_ns) j["sample_age_at_force_us"] = *age_at_force_ns / 1e3;
     if (driver_input_to_force.count()) j["receive_to_force_us"] = runtime::distribution_us(driver_input_to_force);
     if (ct && ct->error.empty()) j["cyclictest_us"] = runtime::distribution_us(ct->latency_ns);
     if (auto st = runtime::write_json_file(f.json, j); !st) return fail(st.error().message);

@@ -48,13 +48,29 @@ Environment read_environment(const RealtimeGrant& grant) {
   return e;
 }
 
-std::optional<double> motion_aligned_delay_ns(const std::vector<TickRecord>& ticks) {
+std::optional<double> motion_aligned_delay_ns(const std::vector<TickRecord>& ticks, AlignAt at) {
   // Usable ticks: device ok and a ground truth present.
   std::vector<const TickRecord*> t;
   t.reserve(ticks.size());
   for (const auto& r : ticks)
     if (r.state == DeviceState::ok && !(r.true_device_m == Vec3{})) t.push_back(&r);
   if (t.size() < 200) return std::nullopt;
+  // The measured side: each sample once, at the chosen stamp.
+  struct Measured {
+    double t_ns;
+    Vec3 p;
+  };
+  std::vector<Measured> m;
+  m.reserve(t.size());
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const TickRecord& r = *t[i];
+    if (at == AlignAt::force) {
+      m.push_back({static_cast<double>(r.t_force_ns), r.device_m});
+    } else if (r.t_sample_ns > 0 && (i == 0 || r.t_sample_ns != t[i - 1]->t_sample_ns)) {
+      m.push_back({static_cast<double>(r.t_sample_ns), r.device_m});
+    }
+  }
+  if (m.size() < 200) return std::nullopt;
   // Truth as a function of time (t_force is when it was read), linearly interpolated.
   auto truth_at = [&](double time_ns, std::size_t& hint) -> std::optional<Vec3> {
     if (time_ns < static_cast<double>(t.front()->t_force_ns) || time_ns > static_cast<double>(t.back()->t_force_ns))
@@ -70,10 +86,10 @@ std::optional<double> motion_aligned_delay_ns(const std::vector<TickRecord>& tic
   auto cost = [&](double delay_ns) {
     double sse = 0.0;
     std::size_t n = 0, hint = 0;
-    for (const auto* r : t) {
-      const auto p = truth_at(static_cast<double>(r->t_force_ns) - delay_ns, hint);
+    for (const Measured& x : m) {
+      const auto p = truth_at(x.t_ns - delay_ns, hint);
       if (!p) continue;
-      const Vec3 d = r->device_m - *p;
+      const Vec3 d = x.p - *p;
       sse += dot(d, d);
       ++n;
     }

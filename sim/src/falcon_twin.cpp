@@ -186,9 +186,11 @@ IoResult FalconTwin::bulk_read(std::uint8_t endpoint, std::span<std::uint8_t> da
   std::size_t cap = std::min(data.size(), kUsbPacketBytes);
   if (short_reads_) cap = std::min<std::size_t>(cap, kFtdiStatusBytes + 5);
   const std::int64_t now = clock_.now_ns();
+  std::int64_t t_ready = -1;
   while (n < cap && seg_count_ > 0) {
     Segment& s = segs_[seg_head_];
     if (s.ready_ns > now) break;
+    t_ready = std::max(t_ready, s.ready_ns);
     const std::size_t take = std::min(cap - n, static_cast<std::size_t>(s.len) - seg_offset_);
     std::copy_n(s.bytes.begin() + static_cast<std::ptrdiff_t>(seg_offset_), take,
                 data.begin() + static_cast<std::ptrdiff_t>(n));
@@ -200,7 +202,7 @@ IoResult FalconTwin::bulk_read(std::uint8_t endpoint, std::span<std::uint8_t> da
       seg_offset_ = 0;
     }
   }
-  return {IoStatus::ok, n};
+  return {IoStatus::ok, n, t_ready};
 }
 
 IoStatus FalconTwin::reopen() noexcept {

@@ -234,6 +234,35 @@ TEST(FalconTwinFaults, ShortReadsStillGiveFrames) {
   EXPECT_LT(norm(s.position_m - Vec3{0, 0.02, 0}), 1e-3);
 }
 
+// A sample is stamped when its reply reached the host, not when the tick happened to read it:
+// with 2.5 ms of transport latency and a read every 1 ms, the reply to the command written at t
+// becomes readable at t + 2.5 ms, is read at t + 3 ms, and carries t + 2.5 ms.
+TEST(FalconTwinDriver, SamplesAreStampedWhenTheReplyArrives) {
+  Rig r;
+  { const Status st = r.open(hand_at({})); ASSERT_TRUE(st.ok()) << st.error().message; }
+  DeviceSample s;
+  for (int i = 0; i < 5; ++i) r.tick(s);
+  r.twin->set_added_latency_ns(2'500'000);
+  std::int64_t written_at = -1;
+  int fresh = 0;
+  for (int i = 0; i < 40; ++i) {
+    const std::int64_t t = r.clock.now_ns();
+    const std::uint64_t seq = s.seq;
+    const bool got = r.dev->read(s);
+    r.dev->write_force({});
+    if (written_at < 0) written_at = t;
+    if (got && s.seq != seq && i > 5) {
+      ++fresh;
+      EXPECT_LE(s.t_ns, t) << "never later than the read";
+      EXPECT_EQ((s.t_ns - 2'500'000) % 1'000'000, written_at % 1'000'000)
+          << "a write time plus the latency, not a read time";
+      EXPECT_EQ(t - s.t_ns, 500'000);
+    }
+    r.clock.advance_ns(1'000'000);
+  }
+  EXPECT_GT(fresh, 20);
+}
+
 TEST(FalconTwinFaults, AddedLatencyMakesSamplesStaleAndRecovers) {
   Rig r;
   { const Status st = r.open(hand_at({})); ASSERT_TRUE(st.ok()) << st.error().message; }

@@ -9,5 +9,5 @@ tactus_add_test(NAME session_tests SOURCES session_test.cpp fault_test.cpp LIBS 
 # End to end through the `tactus` executable: CLI errors and the headless slice.
 tactus_add_test(NAME cli_tests SOURCES cli_test.cpp LIBS tactus::core nlohmann_json::nlohmann_json PkgConfig::STB
                 LABELS gl)
-target_compile_definitions(cli_tests PRIVATE TACTUS_EXE="$<TARGET_FILE:tactus>")
+target_compile_definitions(cli_tests PRIVATE TACTUS_EXE="$<TARGET_FILE:tactus>" TACTUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_tests tactus)

@@ -13,7 +13,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 #include <sys/wait.h>
 
 namespace {
@@ -113,6 +115,133 @@ TEST(Cli, CtrlCWhileTracingLosesNothing) {
   EXPECT_TRUE(std::filesystem::exists(out / "frame.png"));
   EXPECT_FALSE(std::filesystem::exists(out / "trace.csv.tmp"));
   std::filesystem::remove_all(out);
+}
+
+nlohmann::json latency_json(const std::string& extra) {
+  const auto file = std::filesystem::temp_directory_path() /
+                    ("tactus_latency_" + std::to_string(::getpid()) + "_" + std::to_string(std::rand()) + ".json");
+  const RunResult r = run("latency --sim --duration 2.5 --width 32 --height 32 --json " + file.string() + " " + extra);
+  EXPECT_EQ(r.status, 0) << r.err;
+  std::ifstream f(file);
+  if (!f.good()) return {};
+  auto j = nlohmann::json::parse(f);
+  std::filesystem::remove(file);
+  return j;
+}
+
+// The simulated Falcon's transport delays every reply by the injected time; the CLI measures it
+// from the device's true motion against the decoded positions and their arrival stamps, and
+// recovers it within ±50 µs. Without injection the same measurement gives (almost) nothing, and
+// the age of a sample when its force is written grows by the injected time, give or take a tick.
+TEST(Latency, RecoversAnInjectedThreeMillisecondsWithinFiftyMicroseconds) {
+  const auto base = latency_json("");
+  const auto slow = latency_json("--inject-latency 3");
+  ASSERT_TRUE(base.contains("transport_delay_us")) << base.dump();
+  ASSERT_TRUE(slow.contains("transport_delay_us")) << slow.dump();
+  EXPECT_NEAR(base.at("transport_delay_us").get<double>(), 0.0, 50.0);
+  EXPECT_NEAR(slow.at("transport_delay_us").get<double>(), 3000.0, 50.0);
+  EXPECT_DOUBLE_EQ(slow.at("injected_latency_us").get<double>(), 3000.0);
+  const double age0 = base.at("sample_age_at_force_us").get<double>();
+  const double age3 = slow.at("sample_age_at_force_us").get<double>();
+  EXPECT_GT(age3 - age0, 2000.0);
+  EXPECT_LT(age3 - age0, 4000.0);
+  // Input-to-force runs from the physical sample: the injected delay is in it.
+  EXPECT_GT(slow.at("input_to_force_us").at("p50").get<double>(), 3000.0);
+  EXPECT_LT(base.at("input_to_force_us").at("p50").get<double>(), 3000.0);
+}
+
+TEST(Latency, InjectedLatencyIsForTheSimulatedDeviceOnly) {
+  expect_one_line_error("latency --device falcon --inject-latency 3 --duration 1", "simulated device only");
+  expect_one_line_error("latency --sim --inject-latency -1 --duration 1", "inject-latency");
+}
+
+// tactus replay as the contract says: offline, deterministic, one row per tick, the columns named.
+TEST(Replay, DeterministicTraceWithOneRowPerTickAndTheContractColumns) {
+  const auto dir = std::filesystem::temp_directory_path() / ("tactus_replay_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream scene(dir / "scene.json");
+    scene << R"({"haptics": {"proxy_radius": 0.0},
+      "objects": [{"name": "ball", "mesh": {"builtin": "sphere", "radius": 0.1, "segments": 64, "rings": 32},
+                   "haptic": {"stiffness": 500, "damping": 0, "static_friction": 0, "dynamic_friction": 0}}]})";
+    std::ofstream path(dir / "path.csv");
+    // From outside the ball along -x, 2 cm into it at x = 0.08, and back out: 1 s.
+    path << "t,x,y,z\n0,0.2,0,0\n0.5,0.08,0,0\n1.0,0.2,0,0\n";
+  }
+  const std::string base = "replay --scene " + (dir / "scene.json").string() + " --path " + (dir / "path.csv").string();
+  const RunResult a = run(base + " --out " + (dir / "a.csv").string() + " --json " + (dir / "a.json").string());
+  ASSERT_EQ(a.status, 0) << a.err;
+  const RunResult b = run(base + " --out " + (dir / "b.csv").string());
+  ASSERT_EQ(b.status, 0) << b.err;
+
+  auto rows = [](const std::filesystem::path& f, std::string& header) {
+    std::ifstream in(f);
+    std::getline(in, header);
+    std::vector<std::string> out;
+    for (std::string line; std::getline(in, line);) out.push_back(line);
+    return out;
+  };
+  std::string ha, hb;
+  const auto ra = rows(dir / "a.csv", ha);
+  const auto rb = rows(dir / "b.csv", hb);
+  EXPECT_EQ(ha.rfind("t,device_x,device_y,device_z,proxy_x,proxy_y,proxy_z,force_x,force_y,force_z,contacts,tick_ns", 0), 0u)
+      << ha;
+  ASSERT_EQ(ra.size(), 1001u) << "1 s at 1000 Hz, first and last row's time included";
+  ASSERT_EQ(ra.size(), rb.size());
+  // Deterministic: every column but the measured compute time is the same in both runs.
+  auto without_time = [](const std::string& r) { return r.substr(0, r.rfind(',')); };
+  for (std::size_t i = 0; i < ra.size(); ++i) ASSERT_EQ(without_time(ra[i]), without_time(rb[i])) << "row " << i;
+  // Deepest point (t = 0.5 s): the proxy stays on the surface, the force pushes out along +x at
+  // k·depth = 500 N/m · 0.02 m = 10 N (the facets put the surface within 0.1 mm of the sphere).
+  auto cols = [](const std::string& r) {
+    std::vector<double> v;
+    std::stringstream ss(r);
+    for (std::string c; std::getline(ss, c, ',');) v.push_back(std::stod(c));
+    return v;
+  };
+  const auto mid = cols(ra[500]);
+  ASSERT_GE(mid.size(), 12u);
+  EXPECT_NEAR(mid[0], 0.5, 1e-9);
+  EXPECT_NEAR(mid[1], 0.08, 1e-9);
+  EXPECT_NEAR(mid[4], 0.1, 2e-4) << "proxy on the surface";
+  EXPECT_NEAR(mid[7], 10.0, 0.05);
+  EXPECT_NEAR(mid[8], 0.0, 0.05);
+  EXPECT_GE(mid[10], 1.0) << "in contact";
+  EXPECT_EQ(cols(ra.front())[10], 0.0) << "no contact outside";
+  EXPECT_GT(cols(ra[250])[11], 0.0) << "tick compute time measured";
+
+  std::ifstream jf(dir / "a.json");
+  ASSERT_TRUE(jf.good());
+  const auto j = nlohmann::json::parse(jf);
+  EXPECT_EQ(j.at("ticks").get<int>(), 1001);
+  // In contact while x < 0.1: x = 0.2 − 0.24·t reaches 0.1 at t = 0.417 s, so 1/6 of the path.
+  EXPECT_NEAR(j.at("contact_ticks").get<double>(), 1000.0 / 6.0, 3.0);
+  EXPECT_NEAR(j.at("max_force").get<double>(), 10.0, 0.05);
+  for (const char* k : {"median", "p99", "max"}) EXPECT_GT(j.at("tick_ns").at(k).get<double>(), 0.0) << k;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Replay, BadPathFileNamesTheRowAndColumn) {
+  const auto dir = std::filesystem::temp_directory_path() / ("tactus_replay_bad_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::array<std::pair<const char*, const char*>, 4> cases{{
+      {"t,x,y,z\n0,0,0,0\n0.1,text,0,0\n", "path.csv:3: column 2 (x): 'text' is not a number"},
+      {"t,x,y,z\n0,0,0,0\n0.1,0,nan,0\n", "path.csv:3: column 3 (y): 'nan' is not finite"},
+      {"t,x,y,z\n0,0,0,0\n0.1,0,0\n", "path.csv:3: 3 columns, the header has 4"},
+      {"t,x,y,z\n0.2,0,0,0\n0.1,0,0,0\n", "path.csv:3: column 1 (t)"},
+  }};
+  for (const auto& [text, needle] : cases) {
+    {
+      std::ofstream path(dir / "path.csv");
+      path << text;
+    }
+    expect_one_line_error("replay --scene " + std::string(TACTUS_SOURCE_DIR) + "/scenes/demo.json --path " +
+                              (dir / "path.csv").string() + " --out " + (dir / "t.csv").string(),
+                          needle);
+    EXPECT_FALSE(std::filesystem::exists(dir / "t.csv")) << "nothing written on bad input: " << needle;
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Slice, HeadlessRunWritesLitSphereAndNearKilohertzReport) {

@@ -83,7 +83,9 @@ class FalconDevice final : public ForceDevice {
   Status read_exact(std::span<std::uint8_t> out);
   bool send_command(const falcon::Command& c) noexcept;
   /// Reads until a status frame is decoded or the budget runs out. ok / timeout / transport failure.
-  IoStatus receive_reply(falcon::Reply& out, std::int64_t budget_us, int max_reads) noexcept;
+  /// `t_arrived`, when given, gets the time the decoded reply's bytes reached the host.
+  IoStatus receive_reply(falcon::Reply& out, std::int64_t budget_us, int max_reads,
+                         std::int64_t* t_arrived = nullptr) noexcept;
   void fail(IoStatus s) noexcept;
   Status open_error(IoStatus s, const char* step) const;
 

@@ -29,6 +29,10 @@ enum class IoStatus : std::uint8_t {
 struct IoResult {
   IoStatus status = IoStatus::ok;
   std::size_t bytes = 0;
+  /// Reads: when the newest byte returned became available to the host, on the caller's clock,
+  /// where the transport knows it (a simulated bus does exactly); -1 when it does not, and the
+  /// caller takes the time of the read.
+  std::int64_t t_ready_ns = -1;
   [[nodiscard]] constexpr bool ok() const noexcept { return status == IoStatus::ok; }
 };
 

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -29,10 +30,18 @@ struct Environment {
 
 [[nodiscard]] Environment read_environment(const RealtimeGrant& grant);
 
+/// Which stamp of a tick the device position is aligned at.
+enum class AlignAt : std::uint8_t {
+  force,   // t_force: the age of a sample when its force is written (transport + wait + compute)
+  sample,  // t_sample: the age of a sample when it reached the host (the transport's own delay)
+};
+
 /// The delay D (ns) for which the sampled device positions best match the ground truth shifted by
-/// D: device(t_force_i) ≈ truth(t_force_i − D). That is the time from the physical sampling of a
-/// position to the force computed from it. Empty when the ticks carry no truth or no motion.
-[[nodiscard]] std::optional<double> motion_aligned_delay_ns(const std::vector<TickRecord>& ticks);
+/// D: device(t_i) ≈ truth(t_i − D), with t_i the tick's force or sample stamp (each sample counted
+/// once). The truth is the trajectory the simulated device really followed, stamped at t_force.
+/// Empty when the ticks carry no truth or no motion.
+[[nodiscard]] std::optional<double> motion_aligned_delay_ns(const std::vector<TickRecord>& ticks,
+                                                            AlignAt at = AlignAt::force);
 
 struct CyclictestResult {
   Histogram latency_ns;  // wake-up latency

@@ -9,6 +9,7 @@ tactus_add_library(NAME render SOURCES
   src/mesh_prep.cpp
   src/shader_gen.cpp
   src/renderer.cpp
+  src/lod.cpp
   src/reference.cpp
   src/stereo.cpp
   src/offscreen.cpp

@@ -1,23 +1,23 @@
 #include "tactus/render/renderer.hpp"
 
 #include <epoxy/gl.h>
-#include <meshoptimizer.h>
 
 #include <algorithm>
-#include <deque>
-#include <limits>
 #include <cmath>
+#include <deque>
 #include <glm/glm.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
+#include <limits>
 #include <numbers>
 #include <set>
 #include <utility>
 
 #include "gl_program.hpp"
+#include "tactus/render/camera.hpp"
+#include "tactus/render/lod.hpp"
 #include "tactus/render/mesh_prep.hpp"
 #include "tactus/render/target.hpp"
-#include "tactus/render/camera.hpp"
 
 namespace tactus::render {
 
@@ -110,38 +110,26 @@ void attrib(GLuint index, GLint size, GLsizei stride_floats, std::size_t offset_
 
 const void* index_ptr(std::size_t offset) { return reinterpret_cast<const void*>(offset * sizeof(std::uint32_t)); }
 
-// The LOD chain: each level halves the triangle count of the previous one, simplified from the full
-// mesh so its error is against full detail.
+// The LOD chain (lod.hpp): each level halves the triangle count of the previous one, simplified
+// from the full mesh on welded positions so its error is against full detail and seams stay closed.
 void build_lod(GpuObject& o, const RendererOptions& opts) {
   const std::size_t full = o.all_indices.size();
-  o.levels.push_back(Level{0, full, 0.0});
-  if (!opts.lod || opts.max_lod_levels <= 1 || full / 3 < 2 * opts.lod_min_triangles) return;
-  std::vector<float> pos;
-  pos.reserve(o.positions.size() * 3);
-  for (const auto& p : o.positions) {
-    pos.push_back(static_cast<float>(p.x));
-    pos.push_back(static_cast<float>(p.y));
-    pos.push_back(static_cast<float>(p.z));
+  if (!opts.lod || opts.max_lod_levels <= 1) {
+    o.levels.push_back(Level{0, full, 0.0});
+    return;
   }
-  const float scale = meshopt_simplifyScale(pos.data(), o.positions.size(), sizeof(float) * 3);
-  const std::vector<std::uint32_t> base(o.all_indices.begin(), o.all_indices.end());
-  std::vector<std::uint32_t> dst(full);
-  std::size_t prev = full;
-  for (int l = 1; l < opts.max_lod_levels; ++l) {
-    const std::size_t target = (prev / 2) / 3 * 3;
-    if (target / 3 < opts.lod_min_triangles) break;
-    float err = 0.0f;
-    const std::size_t n = meshopt_simplify(dst.data(), base.data(), full, pos.data(), o.positions.size(),
-                                           sizeof(float) * 3, target, 0.2f, 0, &err);
-    if (n < 3 || n > prev * 85 / 100) break;  // simplification stalled (borders, seams)
-    meshopt_optimizeVertexCache(dst.data(), dst.data(), n, o.positions.size());
+  LodBuildOptions lo;
+  lo.max_levels = opts.max_lod_levels;
+  lo.min_triangles = opts.lod_min_triangles;
+  auto chain = build_lod_chain(o.positions, o.normals, o.all_indices, lo);
+  o.levels.push_back(Level{0, full, 0.0});
+  for (std::size_t l = 1; l < chain.size(); ++l) {
     Level lv;
     lv.index_offset = o.all_indices.size();
-    lv.index_count = n;
-    lv.error_m = static_cast<double>(err) * static_cast<double>(scale);
-    o.all_indices.insert(o.all_indices.end(), dst.begin(), dst.begin() + static_cast<std::ptrdiff_t>(n));
+    lv.index_count = chain[l].indices.size();
+    lv.error_m = chain[l].error_m;
+    o.all_indices.insert(o.all_indices.end(), chain[l].indices.begin(), chain[l].indices.end());
     o.levels.push_back(lv);
-    prev = n;
   }
 }
 
@@ -282,7 +270,7 @@ struct SceneRenderer::Impl {
   int forced_lod = -1;
   std::vector<GpuObject> objects;
   std::vector<std::size_t> scene_to_drawn;  // SIZE_MAX when not drawn
-  std::deque<Program> programs;  // stable addresses
+  std::deque<Program> programs;             // stable addresses
   Program overlay_program;
   OverlayMesh sphere, box;
   DrawStats stats;
@@ -486,7 +474,8 @@ struct SceneRenderer::Impl {
           const auto& lv = o.levels[static_cast<std::size_t>(chosen[i])];
           set_mat4((*depth)->model, o.model);
           glBindVertexArray(o.vao.get());
-          glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(lv.index_count), GL_UNSIGNED_INT, index_ptr(lv.index_offset));
+          glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(lv.index_count), GL_UNSIGNED_INT,
+                         index_ptr(lv.index_offset));
         }
         glDisable(GL_POLYGON_OFFSET_FILL);
         glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
@@ -506,7 +495,7 @@ struct SceneRenderer::Impl {
       }
       glDepthFunc(GL_LESS);
     } else {
-      const ShaderPass pass = s == Shading::flat ? ShaderPass::flat
+      const ShaderPass pass = s == Shading::flat      ? ShaderPass::flat
                               : s == Shading::gouraud ? ShaderPass::gouraud
                                                       : ShaderPass::phong;
       const Program* current = nullptr;
@@ -527,7 +516,8 @@ struct SceneRenderer::Impl {
           glDrawArrays(GL_TRIANGLES, static_cast<GLint>(lv.flat_first), static_cast<GLsizei>(lv.flat_count));
         } else {
           glBindVertexArray(o.vao.get());
-          glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(lv.index_count), GL_UNSIGNED_INT, index_ptr(lv.index_offset));
+          glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(lv.index_count), GL_UNSIGNED_INT,
+                         index_ptr(lv.index_offset));
         }
       }
     }
@@ -615,7 +605,9 @@ Result<SceneRenderer> SceneRenderer::create(const Scene& scene, const RendererOp
 void SceneRenderer::set_shading(Shading s) { impl_->opts.shading = s; }
 Shading SceneRenderer::shading() const noexcept { return impl_->opts.shading; }
 void SceneRenderer::set_blinn(bool blinn) { impl_->opts.blinn = blinn; }
-void SceneRenderer::set_lod_error_px(double px) noexcept { impl_->opts.lod_error_px = std::isfinite(px) ? std::max(px, 0.0) : 0.0; }
+void SceneRenderer::set_lod_error_px(double px) noexcept {
+  impl_->opts.lod_error_px = std::isfinite(px) ? std::max(px, 0.0) : 0.0;
+}
 double SceneRenderer::lod_error_px() const noexcept { return impl_->opts.lod_error_px; }
 void SceneRenderer::force_lod_level(int level) noexcept { impl_->forced_lod = level; }
 void SceneRenderer::set_lights_enabled(bool enabled) { impl_->lights_enabled = enabled; }

@@ -6,6 +6,7 @@ tactus_add_test(NAME render_tests SOURCES
   mesh_prep_test.cpp
   adaptive_test.cpp
   balance_test.cpp
+  lod_test.cpp
   LIBS tactus::render)
 
 tactus_add_test(NAME render_gl_tests SOURCES

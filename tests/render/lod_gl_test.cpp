@@ -102,5 +102,53 @@ TEST_F(LodGLTest, ReducedResolutionIsBlittedToTheOutputSize) {
   EXPECT_GE(static_cast<double>(agree), 0.97 * static_cast<double>(total));
 }
 
+TEST_F(LodGLTest, CoarseLevelsOfSeamedAndFacetedSpheresShowNoCracks) {
+  // A UV sphere (a seam and split poles) and the same sphere faceted (per-corner normals): both get a
+  // full chain, and at every level the disc is solid: no background pixel shows through a seam.
+  const int w = 128, h = 128;
+  ASSERT_TRUE(ctx().resize(w, h).ok());
+  Scene s = lit_sphere_scene();
+  s.ambient = {0.3, 0.3, 0.3};  // every surface pixel is visibly lit
+  Mesh faceted;
+  const Mesh uv = make_sphere(1.0, 64, 32);
+  for (std::size_t t = 0; t < uv.indices.size(); t += 3) {
+    const Vec3 a = uv.positions[uv.indices[t]], b = uv.positions[uv.indices[t + 1]],
+               c = uv.positions[uv.indices[t + 2]];
+    const Vec3 n = normalized(cross(b - a, c - a));
+    for (const Vec3& p : {a, b, c}) {
+      faceted.indices.push_back(static_cast<std::uint32_t>(faceted.positions.size()));
+      faceted.positions.push_back(p);
+      faceted.normals.push_back(n);
+    }
+  }
+  for (const Mesh& m : {uv, faceted}) {
+    s.objects[0].mesh = m;
+    s.objects[0].transform.rotate_deg = {20.0, 90.0, 0.0};  // the seam and a pole face the camera
+    auto r = SceneRenderer::create(s, {.shading = Shading::phong, .max_lod_levels = 5});
+    ASSERT_TRUE(r.ok());
+    const auto chain = r->lod_chain(0);
+    ASSERT_EQ(chain.size(), 5u) << (&m == &uv ? "uv" : "faceted");
+    EXPECT_LE(chain[4].triangles * 14, chain[0].triangles) << "four halvings";
+    for (int level = 0; level < 5; ++level) {
+      r->force_lod_level(level);
+      r->draw(s.camera, w, h);
+      const Image img = read_framebuffer(w, h);
+      // The sphere's silhouette is a disc of radius ≈ 0.85 × h/2 about the centre; well inside it,
+      // every pixel is surface.
+      std::size_t holes = 0, inside = 0;
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+          const double dx = x + 0.5 - w / 2.0, dy = y + 0.5 - h / 2.0;
+          if (std::hypot(dx, dy) > 0.75 * 0.85 * h / 2.0) continue;
+          ++inside;
+          const auto* p = img.at(x, y);
+          if (p[0] + p[1] + p[2] < 30) ++holes;
+        }
+      EXPECT_GT(inside, 3000u);
+      EXPECT_EQ(holes, 0u) << (&m == &uv ? "uv" : "faceted") << " sphere, level " << level;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace tactus::render::test

@@ -4,30 +4,77 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace tactus::haptics {
 namespace {
 
-struct BuildPrim {
-  float lo[3], hi[3], c[3];  // bounds rounded outward; centroid
-  std::uint32_t source;      // triangle index in the source mesh
+// Build records: bounds rounded outward in lanes 0..2 (lane 3 of lo holds the source triangle
+// index, lane 3 of hi is zero); the centroid used for binning is the box centre.
+struct alignas(16) F4 {
+  float v[4];
 };
+#if defined(__SSE2__)
+inline F4 min4(const F4& a, const F4& b) noexcept {
+  F4 r;
+  _mm_store_ps(r.v, _mm_min_ps(_mm_load_ps(a.v), _mm_load_ps(b.v)));
+  return r;
+}
+inline F4 max4(const F4& a, const F4& b) noexcept {
+  F4 r;
+  _mm_store_ps(r.v, _mm_max_ps(_mm_load_ps(a.v), _mm_load_ps(b.v)));
+  return r;
+}
+inline F4 mid4(const F4& a, const F4& b) noexcept {
+  F4 r;
+  _mm_store_ps(r.v, _mm_mul_ps(_mm_add_ps(_mm_load_ps(a.v), _mm_load_ps(b.v)), _mm_set1_ps(0.5f)));
+  return r;
+}
+#else
+inline F4 min4(const F4& a, const F4& b) noexcept {
+  F4 r;
+  for (int i = 0; i < 4; ++i) r.v[i] = std::min(a.v[i], b.v[i]);
+  return r;
+}
+inline F4 max4(const F4& a, const F4& b) noexcept {
+  F4 r;
+  for (int i = 0; i < 4; ++i) r.v[i] = std::max(a.v[i], b.v[i]);
+  return r;
+}
+inline F4 mid4(const F4& a, const F4& b) noexcept {
+  F4 r;
+  for (int i = 0; i < 4; ++i) r.v[i] = (a.v[i] + b.v[i]) * 0.5f;
+  return r;
+}
+#endif
+
+struct BuildPrim {
+  F4 lo, hi;
+};
+static_assert(sizeof(BuildPrim) == 32);
+
+inline std::uint32_t prim_source(const BuildPrim& p) noexcept {
+  std::uint32_t s;
+  std::memcpy(&s, &p.lo.v[3], sizeof s);
+  return s;
+}
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
 
 struct FBox {
-  float lo[3] = {std::numeric_limits<float>::infinity(), std::numeric_limits<float>::infinity(),
-                 std::numeric_limits<float>::infinity()};
-  float hi[3] = {-std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
-                 -std::numeric_limits<float>::infinity()};
-  void grow(const float* l, const float* h) {
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::min(lo[a], l[a]);
-      hi[a] = std::max(hi[a], h[a]);
-    }
+  F4 lo{{kInf, kInf, kInf, kInf}};
+  F4 hi{{-kInf, -kInf, -kInf, -kInf}};
+  void grow(const F4& l, const F4& h) noexcept {
+    lo = min4(lo, l);
+    hi = max4(hi, h);
   }
-  void grow(const FBox& b) { grow(b.lo, b.hi); }
-  [[nodiscard]] float area() const {
-    const float ex = hi[0] - lo[0], ey = hi[1] - lo[1], ez = hi[2] - lo[2];
+  void grow(const FBox& b) noexcept { grow(b.lo, b.hi); }
+  [[nodiscard]] float area() const noexcept {
+    const float ex = hi.v[0] - lo.v[0], ey = hi.v[1] - lo.v[1], ez = hi.v[2] - lo.v[2];
     if (ex < 0) return 0.0f;
     return 2.0f * (ex * ey + ey * ez + ez * ex);
   }
@@ -35,34 +82,38 @@ struct FBox {
 
 float round_down(double v) {
   float f = static_cast<float>(v);
-  if (static_cast<double>(f) > v) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+  if (static_cast<double>(f) > v) f = std::nextafter(f, -kInf);
   return f;
 }
 float round_up(double v) {
   float f = static_cast<float>(v);
-  if (static_cast<double>(f) < v) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  if (static_cast<double>(f) < v) f = std::nextafter(f, kInf);
   return f;
 }
 
-/// Binned-SAH builder; partitions the (40-byte) primitive records in place.
+/// Binned-SAH builder (16 bins on the longest centroid axis, one pass per node for bins, child
+/// boxes and child centroid boxes); partitions the 32-byte records in place, appends nodes.
 class Builder {
  public:
+  static constexpr int kBins = 16;
   Builder(std::vector<BuildPrim>& prims, std::vector<BvhNode>& nodes) : prims_(prims), nodes_(nodes) {}
 
   int depth = 0;
   std::size_t leaves = 0;
 
-  void build(std::uint32_t node, std::size_t begin, std::size_t end, int level) {
+  void build_root() {
     FBox bounds, cbounds;
-    measure(begin, end, bounds, cbounds);
-    build(node, begin, end, level, bounds, cbounds);
+    measure(0, prims_.size(), bounds, cbounds);
+    build(0, 0, prims_.size(), 0, bounds, cbounds);
   }
 
-  void measure(std::size_t begin, std::size_t end, FBox& bounds, FBox& cbounds) const {
+ private:
+  void measure(std::size_t begin, std::size_t end, FBox& bounds, FBox& cbounds) const noexcept {
     for (std::size_t i = begin; i < end; ++i) {
       const BuildPrim& p = prims_[i];
       bounds.grow(p.lo, p.hi);
-      cbounds.grow(p.c, p.c);
+      const F4 c = mid4(p.lo, p.hi);
+      cbounds.grow(c, c);
     }
   }
 
@@ -70,57 +121,60 @@ class Builder {
   void build(std::uint32_t node, std::size_t begin, std::size_t end, int level, const FBox& bounds,
              const FBox& cbounds) {
     depth = std::max(depth, level);
-    BvhNode& n = nodes_[node];
-    for (int a = 0; a < 3; ++a) {
-      n.lo[a] = bounds.lo[a];
-      n.hi[a] = bounds.hi[a];
+    {
+      BvhNode& n = nodes_[node];
+      for (int a = 0; a < 3; ++a) {
+        n.lo[a] = bounds.lo.v[a];
+        n.hi[a] = bounds.hi.v[a];
+      }
     }
     const std::size_t count = end - begin;
     if (count <= static_cast<std::size_t>(TriangleBvh<double>::kLeafSize)) {
-      n.index = static_cast<std::uint32_t>(begin);
-      n.count = static_cast<std::uint32_t>(count);
+      nodes_[node].index = static_cast<std::uint32_t>(begin);
+      nodes_[node].count = static_cast<std::uint32_t>(count);
       ++leaves;
       return;
     }
     int ax = 0;
     float ext[3];
-    for (int a = 0; a < 3; ++a) ext[a] = cbounds.hi[a] - cbounds.lo[a];
+    for (int a = 0; a < 3; ++a) ext[a] = cbounds.hi.v[a] - cbounds.lo.v[a];
     if (ext[1] > ext[ax]) ax = 1;
     if (ext[2] > ext[ax]) ax = 2;
-    const float lo = cbounds.lo[ax], span = ext[ax];
+    const float lo = cbounds.lo.v[ax], span = ext[ax];
     BuildPrim* first = prims_.data() + begin;
     BuildPrim* last = prims_.data() + end;
     std::size_t mid = begin + count / 2;
     FBox lb, lc, rb, rc;
     bool have_child_bounds = false;
     auto median_split = [&] {
-      std::nth_element(first, prims_.data() + mid, last,
-                       [ax](const BuildPrim& a, const BuildPrim& b) { return a.c[ax] < b.c[ax]; });
+      std::nth_element(first, prims_.data() + mid, last, [ax](const BuildPrim& a, const BuildPrim& b) {
+        return a.lo.v[ax] + a.hi.v[ax] < b.lo.v[ax] + b.hi.v[ax];
+      });
     };
     if (!(span > 0.0f)) {
       // All centroids coincide: split by count.
     } else if (level >= 40) {
       median_split();  // deep: a median split bounds the depth (and the query stack)
     } else {
-      constexpr int kBins = 16;
       std::array<FBox, kBins> bin_box{}, bin_cbox{};
-      std::array<std::size_t, kBins> bin_count{};
-      const float scale = static_cast<float>(kBins) / span;
-      auto bin_of = [&](const BuildPrim& p) {
-        const int b = static_cast<int>((p.c[ax] - lo) * scale);
-        return std::clamp(b, 0, kBins - 1);
+      std::array<std::uint32_t, kBins> bin_count{};
+      const float scale = static_cast<float>(kBins) / span * 0.99999f;
+      const auto bin_of = [ax, lo, scale](const BuildPrim& p) noexcept {
+        const float c = (p.lo.v[ax] + p.hi.v[ax]) * 0.5f;
+        const int b = static_cast<int>((c - lo) * scale);
+        return b < 0 ? 0 : (b >= kBins ? kBins - 1 : b);
       };
-      for (auto* it = first; it != last; ++it) {
-        const BuildPrim& p = *it;
-        const auto b = static_cast<std::size_t>(bin_of(p));
-        bin_box[b].grow(p.lo, p.hi);
-        bin_cbox[b].grow(p.c, p.c);
+      for (const BuildPrim* it = first; it != last; ++it) {
+        const auto b = static_cast<std::size_t>(bin_of(*it));
+        bin_box[b].grow(it->lo, it->hi);
+        const F4 c = mid4(it->lo, it->hi);
+        bin_cbox[b].grow(c, c);
         ++bin_count[b];
       }
       std::array<float, kBins> right_area{};
-      std::array<std::size_t, kBins> right_count{};
+      std::array<std::uint32_t, kBins> right_count{};
       FBox acc;
-      std::size_t acc_n = 0;
+      std::uint32_t acc_n = 0;
       for (std::size_t b = kBins - 1; b > 0; --b) {
         acc.grow(bin_box[b]);
         acc_n += bin_count[b];
@@ -128,8 +182,8 @@ class Builder {
         right_count[b] = acc_n;
       }
       FBox left;
-      std::size_t left_n = 0;
-      float best_cost = std::numeric_limits<float>::infinity();
+      std::uint32_t left_n = 0;
+      float best_cost = kInf;
       int best_split = -1;
       for (std::size_t b = 1; b < kBins; ++b) {
         left.grow(bin_box[b - 1]);
@@ -144,8 +198,18 @@ class Builder {
       if (best_split < 0) {
         median_split();
       } else {
-        auto* it = std::partition(first, last, [&](const BuildPrim& p) { return bin_of(p) < best_split; });
-        mid = static_cast<std::size_t>(it - prims_.data());
+        // Hoare partition on the bin index.
+        BuildPrim* i = first;
+        BuildPrim* j = last;
+        while (true) {
+          while (i < j && bin_of(*i) < best_split) ++i;
+          while (i < j && bin_of(*(j - 1)) >= best_split) --j;
+          if (i >= j) break;
+          std::swap(*i, *(j - 1));
+          ++i;
+          --j;
+        }
+        mid = static_cast<std::size_t>(i - prims_.data());
         if (mid == begin || mid == end) {
           mid = begin + count / 2;
           median_split();
@@ -176,7 +240,6 @@ class Builder {
     build(first_child + 1, mid, end, level + 1, rb, rc);
   }
 
- private:
   std::vector<BuildPrim>& prims_;
   std::vector<BvhNode>& nodes_;
 };
@@ -347,6 +410,7 @@ TriangleBvh<T> TriangleBvh<T>::build(const std::vector<Vec3>& positions, const s
   const std::size_t tri_count = indices.size() / 3;
   prims.reserve(tri_count);
   double max_coord = 0.0;
+  double max_edge = 0.0;
   for (std::size_t t = 0; t < tri_count; ++t) {
     const auto i0 = indices[3 * t], i1 = indices[3 * t + 1], i2 = indices[3 * t + 2];
     if (i0 >= positions.size() || i1 >= positions.size() || i2 >= positions.size()) {
@@ -363,43 +427,36 @@ TriangleBvh<T> TriangleBvh<T>::build(const std::vector<Vec3>& positions, const s
       continue;
     }
     BuildPrim bp;
-    bp.source = static_cast<std::uint32_t>(t);
-    bp.lo[0] = round_down(std::min({a.x, b.x, c.x}));
-    bp.lo[1] = round_down(std::min({a.y, b.y, c.y}));
-    bp.lo[2] = round_down(std::min({a.z, b.z, c.z}));
-    bp.hi[0] = round_up(std::max({a.x, b.x, c.x}));
-    bp.hi[1] = round_up(std::max({a.y, b.y, c.y}));
-    bp.hi[2] = round_up(std::max({a.z, b.z, c.z}));
-    const Vec3 cen = (a + b + c) / 3.0;
-    bp.c[0] = static_cast<float>(cen.x);
-    bp.c[1] = static_cast<float>(cen.y);
-    bp.c[2] = static_cast<float>(cen.z);
+    bp.lo.v[0] = round_down(std::min({a.x, b.x, c.x}));
+    bp.lo.v[1] = round_down(std::min({a.y, b.y, c.y}));
+    bp.lo.v[2] = round_down(std::min({a.z, b.z, c.z}));
+    bp.hi.v[0] = round_up(std::max({a.x, b.x, c.x}));
+    bp.hi.v[1] = round_up(std::max({a.y, b.y, c.y}));
+    bp.hi.v[2] = round_up(std::max({a.z, b.z, c.z}));
+    bp.hi.v[3] = 0.0f;
+    const auto source = static_cast<std::uint32_t>(t);
+    std::memcpy(&bp.lo.v[3], &source, sizeof source);
+    max_edge = std::max(max_edge, scale);
     for (const Vec3& v : {a, b, c}) max_coord = std::max({max_coord, std::abs(v.x), std::abs(v.y), std::abs(v.z)});
     prims.push_back(bp);
   }
   const double eps = static_cast<double>(std::numeric_limits<T>::epsilon());
   bvh.tol_ = static_cast<T>(std::max(16.0 * eps * max_coord, 1e-12));
   bvh.margin_ = static_cast<float>(64.0 * static_cast<double>(std::numeric_limits<float>::epsilon()) * max_coord + 1e-9);
-  double max_edge = 0.0;
   if (!prims.empty()) {
     bvh.nodes_.reserve(prims.size());  // about 0.6 per triangle are used; untouched capacity costs no memory
     bvh.nodes_.emplace_back();
     Builder builder(prims, bvh.nodes_);
-    builder.build(0, 0, prims.size(), 0);
+    builder.build_root();
     bvh.stats_.depth = builder.depth;
     bvh.stats_.leaves = builder.leaves;
-    bvh.tris_.resize(prims.size());
+    bvh.tris_.reserve(prims.size());
     bvh.source_index_.resize(prims.size());
     for (std::size_t i = 0; i < prims.size(); ++i) {
-      const std::uint32_t t = prims[i].source;
+      const std::uint32_t t = prim_source(prims[i]);
       const Vec3 a = positions[indices[3 * t]], b = positions[indices[3 * t + 1]], c = positions[indices[3 * t + 2]];
-      PackedTriangle<T>& pt = bvh.tris_[i];
-      pt.v0 = to_v3<T>(a);
-      pt.e1 = to_v3<T>(b - a);
-      pt.e2 = to_v3<T>(c - a);
-      pt.n = to_v3<T>(normalized(cross(b - a, c - a)));
+      bvh.tris_.push_back({to_v3<T>(a), to_v3<T>(b - a), to_v3<T>(c - a), to_v3<T>(normalized(cross(b - a, c - a)))});
       bvh.source_index_[i] = t;
-      max_edge = std::max({max_edge, norm(b - a), norm(c - a), norm(c - b)});
     }
   }
   // Cached clearances and the sweep's own acceptance (within radius + tol, a point proxy's

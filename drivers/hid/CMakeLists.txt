@@ -6,7 +6,8 @@ target_sources(tactus_drivers PRIVATE
   src/hid_recorder.cpp
   src/hid_glove.cpp
   src/fivedt.cpp
-  src/hid_generic_glove.cpp)
+  src/hid_generic_glove.cpp
+  src/hid_feature.cpp)
 target_include_directories(tactus_drivers PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(tactus_drivers PRIVATE PkgConfig::HIDAPI nlohmann_json::nlohmann_json Threads::Threads)

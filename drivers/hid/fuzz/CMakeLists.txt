@@ -7,7 +7,8 @@ set(_hid_sources
   ${CMAKE_CURRENT_SOURCE_DIR}/../src/hid_recorder.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/../src/hid_glove.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/../src/fivedt.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/../src/hid_generic_glove.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/../src/hid_generic_glove.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/../src/hid_feature.cpp)
 
 foreach(name hid_descriptor fivedt hid_recording)
   add_executable(fuzz_${name}_run fuzz_${name}.cpp fuzz_main.cpp)

@@ -61,7 +61,7 @@ Result<GenericGloveConfig> parse_generic_glove_config(std::string_view text, con
     return Error{where + ": not valid JSON (" + e.what() + ")"};
   }
   if (!j.is_object()) return Error{where + ": expected a JSON object"};
-  if (auto s = only_keys(j, where, {"name", "vendor_id", "product_id", "axes", "buttons"}); !s) return s.error();
+  if (auto s = only_keys(j, where, {"name", "vendor_id", "product_id", "axes", "buttons", "features"}); !s) return s.error();
   GenericGloveConfig c;
   if (j.contains("name")) {
     if (!j["name"].is_string()) return Error{where + ".name: expected a string"};
@@ -142,6 +142,27 @@ Result<GenericGloveConfig> parse_generic_glove_config(std::string_view text, con
       c.buttons.push_back({static_cast<std::uint16_t>(*page), static_cast<std::uint16_t>(*usage), static_cast<int>(*bit)});
     }
   }
+  if (j.contains("features")) {
+    if (!j["features"].is_array()) return Error{where + ".features: expected an array"};
+    for (std::size_t i = 0; i < j["features"].size(); ++i) {
+      const auto& f = j["features"][i];
+      const std::string at = where + ".features[" + std::to_string(i) + "]";
+      if (!f.is_object() || !f.contains("usage_page") || !f.contains("usage") || !f.contains("value")) {
+        return Error{at + ": needs usage_page, usage and value"};
+      }
+      if (auto s = only_keys(f, at, {"usage_page", "usage", "value"}); !s) return s.error();
+      auto page = read_uint(f["usage_page"], at + ".usage_page", 0xFFFF);
+      if (!page) return page.error();
+      auto usage = read_uint(f["usage"], at + ".usage", 0xFFFF);
+      if (!usage) return usage.error();
+      if (!f["value"].is_number_integer() || f["value"].get<std::int64_t>() < INT32_MIN ||
+          f["value"].get<std::int64_t>() > INT32_MAX) {
+        return Error{at + ".value: expected a 32-bit integer"};
+      }
+      c.features.push_back({static_cast<std::uint16_t>(*page), static_cast<std::uint16_t>(*usage),
+                            static_cast<std::int32_t>(f["value"].get<std::int64_t>())});
+    }
+  }
   return c;
 }
 
@@ -184,12 +205,33 @@ Result<std::unique_ptr<GenericGloveDecoder>> GenericGloveDecoder::create(const G
     }
     dec->buttons_.push_back(Button{*ref, b.bit});
   }
+  for (std::size_t i = 0; i < config.features.size(); ++i) {
+    const auto& f = config.features[i];
+    const std::string at = "features[" + std::to_string(i) + "]: ";
+    auto ref = find_hid_feature(*d, f.usage_page, f.usage);
+    if (!ref) return Error{at + ref.error().message};
+    if (!ref->writable) return Error{at + "usage " + hex4(f.usage_page) + ":" + hex4(f.usage) + " is read-only (Constant)"};
+    if (f.value < ref->value.logical_min || f.value > ref->value.logical_max) {
+      return Error{at + std::to_string(f.value) + " is outside the logical range " + std::to_string(ref->value.logical_min) +
+                   ".." + std::to_string(ref->value.logical_max) + " the descriptor declares"};
+    }
+    dec->features_.emplace_back(*ref, f.value);
+  }
   return dec;
 }
 
 Status GenericGloveDecoder::check_descriptor(std::span<const std::uint8_t> descriptor) const {
   auto again = create(config_, descriptor);
   if (!again) return again.error();
+  return Ok{};
+}
+
+Status GenericGloveDecoder::on_open(HidTransport& transport) {
+  for (std::size_t i = 0; i < features_.size(); ++i) {
+    if (auto s = hid_set_feature(transport, features_[i].first, features_[i].second); !s) {
+      return Error{"features[" + std::to_string(i) + "]: " + s.error().message};
+    }
+  }
   return Ok{};
 }
 
@@ -247,7 +289,7 @@ Result<std::unique_ptr<HidGloveDriver>> open_generic_glove(const GenericGloveCon
   auto dec = GenericGloveDecoder::create(config, t.value()->report_descriptor());
   if (!dec) return Error{t.value()->describe() + ": " + dec.error().message};
   auto driver = std::make_unique<HidGloveDriver>(std::move(t.value()), std::move(dec.value()), clock, options);
-  if (auto s = driver->check(); !s) return s.error();
+  if (auto s = driver->configure(); !s) return s.error();
   return driver;
 }
 

@@ -54,6 +54,11 @@ HidPoll HidGloveDriver::poll_once() noexcept {
       return HidPoll::reopen_failed;
     }
     bump(counters_.reconnects);
+    try {
+      if (!decoder_->on_open(*transport_)) bump(counters_.configure_failures);
+    } catch (...) {  // only an out-of-memory error message can throw here
+      bump(counters_.configure_failures);
+    }
     last_pose_ns_ = clock_.now_ns();
     set_state(DeviceState::stale);  // ok again with the first pose
     return HidPoll::reconnected;
@@ -101,9 +106,14 @@ HidPoll HidGloveDriver::poll_once() noexcept {
   return HidPoll::pose;
 }
 
+Status HidGloveDriver::configure() {
+  if (auto s = check(); !s) return s;
+  return decoder_->on_open(*transport_);
+}
+
 Status HidGloveDriver::start() {
   if (thread_.joinable()) return Error{"the HID glove driver is already running"};
-  if (auto s = check(); !s) return s;
+  if (auto s = configure(); !s) return s;
   stop_.store(false, std::memory_order_release);
   thread_ = std::thread([this] {
     while (!stop_.load(std::memory_order_acquire)) poll_once();
@@ -137,6 +147,7 @@ HidGloveStats HidGloveDriver::stats() const noexcept {
   s.reconnects = ld(counters_.reconnects);
   s.reopen_failures = ld(counters_.reopen_failures);
   s.permission_denied = ld(counters_.permission_denied);
+  s.configure_failures = ld(counters_.configure_failures);
   return s;
 }
 

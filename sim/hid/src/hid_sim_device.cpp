@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "tactus/drivers/hid_descriptor.hpp"
+
 namespace tactus::sim {
 
 using drivers::IoResult;
@@ -18,12 +20,16 @@ class SimHidDevice::Transport final : public drivers::HidTransport {
   IoResult write_output(std::span<const std::uint8_t> report, std::int64_t) noexcept override {
     return record(report);
   }
-  IoResult get_feature(std::span<std::uint8_t> /*report*/) noexcept override {
+  IoResult get_feature(std::span<std::uint8_t> report) noexcept override {
     std::lock_guard lock(dev_->mutex_);
     if (!alive()) return {IoStatus::disconnected, 0};
-    return {IoStatus::error, 0};  // the simulated devices have no feature reports
+    return dev_->get_feature_locked(report);
   }
-  IoResult send_feature(std::span<const std::uint8_t> report) noexcept override { return record(report); }
+  IoResult send_feature(std::span<const std::uint8_t> report) noexcept override {
+    std::lock_guard lock(dev_->mutex_);
+    if (!alive()) return {IoStatus::disconnected, 0};
+    return dev_->send_feature_locked(report);
+  }
   [[nodiscard]] std::span<const std::uint8_t> report_descriptor() const noexcept override {
     return dev_->config_.descriptor;
   }
@@ -62,14 +68,92 @@ std::shared_ptr<SimHidDevice> SimHidDevice::make(SimHidConfig config, Clock& clo
 }
 
 SimHidDevice::SimHidDevice(SimHidConfig config, Clock& clock)
-    : config_(std::move(config)), clock_(clock), t0_ns_(clock.now_ns()) {
+    : config_(std::move(config)), clock_(clock), created_ns_(clock.now_ns()), t0_ns_(created_ns_) {
   if (config_.report_period_ns <= 0) config_.report_period_ns = 1'000'000;
   if (config_.queue_reports == 0) config_.queue_reports = 1;
+  // The feature reports the descriptor declares, each as long as declared (ID byte excluded).
+  if (auto d = drivers::parse_hid_descriptor(config_.descriptor)) {
+    for (const auto& r : d->reports) {
+      if (r.kind != drivers::HidReportKind::feature) continue;
+      Feature f{r.id, std::vector<std::uint8_t>((r.bits + 7) / 8, 0)};
+      if (auto it = config_.feature_defaults.find(r.id); it != config_.feature_defaults.end())
+        std::copy_n(it->second.begin(), std::min(it->second.size(), f.data.size()), f.data.begin());
+      features_.push_back(std::move(f));
+    }
+  }
+  features_at_power_on_ = features_;
+  period_at_power_on_ns_ = config_.report_period_ns;
 }
 
 std::uint64_t SimHidDevice::current_index_locked() const {
   const std::int64_t since = clock_.now_ns() - latency_ns_ - t0_ns_;
-  return since < 0 ? 0 : static_cast<std::uint64_t>(since / config_.report_period_ns) + 1;
+  return since < 0 ? index_base_ : index_base_ + static_cast<std::uint64_t>(since / config_.report_period_ns) + 1;
+}
+
+std::int64_t SimHidDevice::due_locked(std::uint64_t k) const {
+  // Report k is sampled at t0 + (k - base)·period and delivered `latency` later.
+  const auto steps = static_cast<std::int64_t>(k) - static_cast<std::int64_t>(index_base_);
+  return t0_ns_ + steps * config_.report_period_ns + latency_ns_;
+}
+
+void SimHidDevice::set_period_locked(std::int64_t period_ns) {
+  if (period_ns <= 0 || period_ns == config_.report_period_ns) return;
+  // The next report keeps the time the old rate gave it; the ones after it follow the new rate.
+  const std::uint64_t next = current_index_locked();
+  t0_ns_ = due_locked(next) - latency_ns_;
+  index_base_ = next;
+  config_.report_period_ns = period_ns;
+}
+
+SimHidDevice::Feature* SimHidDevice::find_feature_locked(std::uint8_t id) {
+  for (auto& f : features_)
+    if (f.id == id) return &f;
+  return nullptr;
+}
+
+IoResult SimHidDevice::get_feature_locked(std::span<std::uint8_t> report) {
+  counters_.feature_gets += 1;
+  Feature* f = report.empty() ? nullptr : find_feature_locked(report[0]);
+  SimFeatureFault fault = SimFeatureFault::none;
+  if (feature_fault_left_ > 0) {
+    feature_fault_left_ -= 1;
+    fault = feature_fault_;
+  }
+  if (!f || fault == SimFeatureFault::refuse) {  // no such report: the device stalls GET_REPORT
+    counters_.feature_refused += 1;
+    return {IoStatus::error, 0};
+  }
+  std::size_t n = std::min(report.size(), f->data.size() + 1);  // a short buffer is truncated
+  report[0] = fault == SimFeatureFault::wrong_id ? static_cast<std::uint8_t>(f->id + 1) : f->id;
+  std::copy_n(f->data.begin(), n - 1, report.begin() + 1);
+  if (fault == SimFeatureFault::short_answer && n > 1) n -= 1;
+  return {IoStatus::ok, n};
+}
+
+IoResult SimHidDevice::send_feature_locked(std::span<const std::uint8_t> report) {
+  Feature* f = report.empty() ? nullptr : find_feature_locked(report[0]);
+  bool refuse = !f || report.size() != f->data.size() + 1;  // unknown ID or wrong length: stall
+  if (!refuse && feature_fault_left_ > 0 && feature_fault_ == SimFeatureFault::refuse) {
+    feature_fault_left_ -= 1;
+    refuse = true;
+  }
+  if (!refuse && config_.on_set_feature) {
+    SimHidConfig::FeatureWrite w{f->id, report.subspan(1), f->data, config_.report_period_ns};
+    refuse = !config_.on_set_feature(w);
+    if (!refuse) set_period_locked(w.report_period_ns);
+  }
+  if (refuse) {
+    counters_.feature_refused += 1;
+    return {IoStatus::error, 0};
+  }
+  std::copy(report.begin() + 1, report.end(), f->data.begin());
+  counters_.feature_sets += 1;
+  try {
+    outputs_.emplace_back(report.begin(), report.end());
+  } catch (const std::bad_alloc&) {
+    return {IoStatus::error, 0};
+  }
+  return {IoStatus::ok, report.size()};
 }
 
 Result<std::unique_ptr<drivers::HidTransport>> SimHidDevice::open() {
@@ -82,10 +166,7 @@ Result<std::unique_ptr<drivers::HidTransport>> SimHidDevice::open() {
 
 IoResult SimHidDevice::read_for(std::uint64_t generation, std::uint64_t& next_index, std::span<std::uint8_t> out,
                                 std::int64_t timeout_us) {
-  // Report k is sampled at t0 + k·period and delivered `latency` later.
-  const auto due_of = [&](std::uint64_t k) {
-    return t0_ns_ + static_cast<std::int64_t>(k) * config_.report_period_ns + latency_ns_;
-  };
+  const auto due_of = [&](std::uint64_t k) { return due_locked(k); };
   std::int64_t deadline = 0;
   {
     std::lock_guard lock(mutex_);
@@ -110,7 +191,7 @@ IoResult SimHidDevice::deliver_locked(std::uint64_t& next_index, std::span<std::
     counters_.reports_dropped += skip;
     next_index += skip;
   }
-  const std::int64_t t_sample = static_cast<std::int64_t>(next_index) * config_.report_period_ns;
+  const std::int64_t t_sample = due_locked(next_index) - latency_ns_ - created_ns_;
   scratch_.clear();
   if (config_.generate) config_.generate(t_sample, scratch_);
   next_index += 1;
@@ -140,6 +221,10 @@ void SimHidDevice::unplug() {
 
 void SimHidDevice::replug() {
   std::lock_guard lock(mutex_);
+  if (!plugged_) {
+    features_ = features_at_power_on_;
+    set_period_locked(period_at_power_on_ns_);
+  }
   plugged_ = true;
 }
 
@@ -167,6 +252,24 @@ void SimHidDevice::inject_short(int n, std::size_t bytes) {
   std::lock_guard lock(mutex_);
   short_left_ = std::max(n, 0);
   short_bytes_ = bytes;
+}
+
+void SimHidDevice::inject_feature_fault(SimFeatureFault fault, int n) {
+  std::lock_guard lock(mutex_);
+  feature_fault_ = fault;
+  feature_fault_left_ = std::max(n, 0);
+}
+
+std::vector<std::uint8_t> SimHidDevice::feature(std::uint8_t id) const {
+  std::lock_guard lock(mutex_);
+  for (const auto& f : features_)
+    if (f.id == id) return f.data;
+  return {};
+}
+
+std::int64_t SimHidDevice::report_period_ns() const {
+  std::lock_guard lock(mutex_);
+  return config_.report_period_ns;
 }
 
 bool SimHidDevice::plugged() const {

@@ -1,5 +1,6 @@
 #include "tactus/sim/hid_twins.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -62,7 +63,7 @@ std::shared_ptr<SimHidDevice> make_fivedt_twin(Clock& clock, FiveDtTwinOptions o
 }
 
 namespace {
-constexpr std::array<std::uint8_t, 60> kGenericDescriptor = {
+constexpr std::array<std::uint8_t, 87> kGenericDescriptor = {
     0x05, 0x01,        // Usage Page (Generic Desktop)
     0x09, 0x04,        // Usage (Joystick)
     0xA1, 0x01,        // Collection (Application)
@@ -91,6 +92,18 @@ constexpr std::array<std::uint8_t, 60> kGenericDescriptor = {
     0x75, 0x08,        //   Report Size (8)
     0x95, 0x01,        //   Report Count (1)
     0x81, 0x02,        //   Input (Data, Variable, Absolute)
+    0x85, 0x03,        //   Report ID (3): settings (feature)
+    0x09, 0x21,        //   Usage (0x21: firmware version, BCD)
+    0x15, 0x00,        //   Logical Minimum (0)
+    0x27, 0xFF, 0xFF, 0x00, 0x00,  // Logical Maximum (65535)
+    0x75, 0x10,        //   Report Size (16)
+    0x95, 0x01,        //   Report Count (1)
+    0xB1, 0x03,        //   Feature (Constant, Variable, Absolute): read-only
+    0x09, 0x22,        //   Usage (0x22: report interval, ms)
+    0x15, 0x01,        //   Logical Minimum (1)
+    0x25, 0x64,        //   Logical Maximum (100)
+    0x75, 0x08,        //   Report Size (8)
+    0xB1, 0x02,        //   Feature (Data, Variable, Absolute)
     0xC0,              // End Collection
 };
 }  // namespace
@@ -125,6 +138,16 @@ std::shared_ptr<SimHidDevice> make_generic_glove_twin(Clock& clock, GenericGlove
   c.id = drivers::UsbId{options.vendor_id, options.product_id};
   c.descriptor.assign(kGenericDescriptor.begin(), kGenericDescriptor.end());
   c.report_period_ns = options.report_period_ns;
+  const auto interval_ms = static_cast<std::uint8_t>(std::clamp<std::int64_t>(options.report_period_ns / 1'000'000, 1, 100));
+  c.feature_defaults[kGenericFeatureReport] = {static_cast<std::uint8_t>(options.firmware_version & 0xFF),
+                                               static_cast<std::uint8_t>(options.firmware_version >> 8), interval_ms};
+  c.on_set_feature = [](SimHidConfig::FeatureWrite& w) {
+    if (w.id != kGenericFeatureReport) return false;
+    if (w.data[0] != w.current[0] || w.data[1] != w.current[1]) return false;  // firmware version is read-only
+    if (w.data[2] < 1 || w.data[2] > 100) return false;                        // outside 1..100 ms: stall
+    w.report_period_ns = std::int64_t{w.data[2]} * 1'000'000;
+    return true;
+  };
   c.generate = [o = std::move(options)](std::int64_t t_ns, std::vector<std::uint8_t>& out) {
     const std::int64_t k = t_ns / o.report_period_ns;
     if (o.battery_every > 0 && k % o.battery_every == o.battery_every - 1) {

@@ -8,8 +8,11 @@
 //                 "joint": "mcp"|"pip"|"dip"|"all"|"splay",   default "all"
 //                 "min": 0, "max": 1023,               default: the field's logical range
 //                 "invert": false } ],                 default false
-//     "buttons": [ { "usage_page": 9, "usage": 1, "bit": 0 } ] }   optional
+//     "buttons": [ { "usage_page": 9, "usage": 1, "bit": 0 } ],   optional
+//     "features": [ { "usage_page": "0xFF00", "usage": "0x22", "value": 5 } ] }   optional
 //
+// Each "features" entry is a value in one of the device's feature reports (a setting such as its
+// report interval), written when the device is opened and again after every replug, then read back.
 // A flexion axis maps [min, max] to [0, 1] (clamped), a splay axis to [-1, 1]; "invert" flips it.
 #pragma once
 
@@ -17,10 +20,12 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "tactus/core/result.hpp"
 #include "tactus/drivers/hid_descriptor.hpp"
+#include "tactus/drivers/hid_feature.hpp"
 #include "tactus/drivers/hid_glove.hpp"
 
 namespace tactus::drivers {
@@ -41,11 +46,18 @@ struct GenericGloveButton {
   int bit = 0;  // bit of HandPose::buttons
 };
 
+struct GenericGloveFeature {
+  std::uint16_t usage_page = 0;
+  std::uint16_t usage = 0;
+  std::int32_t value = 0;
+};
+
 struct GenericGloveConfig {
   std::string name = "generic HID glove";
   std::optional<UsbId> id;
   std::vector<GenericGloveAxis> axes;
   std::vector<GenericGloveButton> buttons;
+  std::vector<GenericGloveFeature> features;
 };
 
 /// Parses a config; errors name the key at fault ("axes[2].finger: 'pinky' is not a finger").
@@ -64,6 +76,8 @@ class GenericGloveDecoder final : public HidHandDecoder {
   [[nodiscard]] Status check_descriptor(std::span<const std::uint8_t> descriptor) const override;
   HidDecode decode(std::span<const std::uint8_t> report, HandPose& pose) noexcept override;
   [[nodiscard]] std::size_t max_report_bytes() const noexcept override { return max_bytes_; }
+  /// Writes the configured feature values (each checked by reading it back).
+  [[nodiscard]] Status on_open(HidTransport& transport) override;
 
  private:
   struct Axis {
@@ -82,6 +96,7 @@ class GenericGloveDecoder final : public HidHandDecoder {
   GenericGloveConfig config_;
   std::vector<Axis> axes_;
   std::vector<Button> buttons_;
+  std::vector<std::pair<HidFeatureRef, std::int32_t>> features_;
   std::size_t max_bytes_ = 0;
 };
 

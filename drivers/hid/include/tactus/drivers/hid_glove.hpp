@@ -38,6 +38,9 @@ class HidHandDecoder {
   virtual HidDecode decode(std::span<const std::uint8_t> report, HandPose& pose) noexcept = 0;
   /// The longest input report the device sends, ID byte included.
   [[nodiscard]] virtual std::size_t max_report_bytes() const noexcept = 0;
+  /// Sets the device up after it was opened or reopened (feature reports: a replugged device has
+  /// lost its settings). I/O side, setup time; the default does nothing.
+  [[nodiscard]] virtual Status on_open(HidTransport& /*transport*/) { return Ok{}; }
 };
 
 struct HidGloveOptions {
@@ -58,6 +61,7 @@ struct HidGloveStats {
   std::uint64_t reconnects = 0;
   std::uint64_t reopen_failures = 0;
   std::uint64_t permission_denied = 0;
+  std::uint64_t configure_failures = 0;  // the decoder's on_open() failed after a reopen
 };
 
 enum class HidPoll : std::uint8_t { pose, rejected, ignored, timeout, lost, reconnected, reopen_failed };
@@ -74,6 +78,9 @@ class HidGloveDriver final : public HandPoseSource {
 
   /// Checks the transport's descriptor against the decoder. Call before start().
   [[nodiscard]] Status check() const;
+  /// check(), then the decoder's on_open() (feature reports). start() calls it; after a replug the
+  /// I/O thread calls on_open() again by itself (a failure there is counted, poses keep flowing).
+  [[nodiscard]] Status configure();
 
   /// One step of the read loop: one transport read (or, after a loss, one reopen attempt once
   /// reopen_interval_ns has passed on the clock). Runs on one thread at a time.
@@ -95,7 +102,7 @@ class HidGloveDriver final : public HandPoseSource {
  private:
   struct Counters {
     std::atomic<std::uint64_t> reports{0}, poses{0}, ignored{0}, rejected_short{0}, rejected_garbage{0},
-        timeouts{0}, disconnects{0}, reconnects{0}, reopen_failures{0}, permission_denied{0};
+        timeouts{0}, disconnects{0}, reconnects{0}, reopen_failures{0}, permission_denied{0}, configure_failures{0};
   };
   void set_state(DeviceState s) noexcept { state_.store(s, std::memory_order_release); }
   static void bump(std::atomic<std::uint64_t>& c) noexcept { c.fetch_add(1, std::memory_order_relaxed); }

@@ -42,11 +42,20 @@ struct GenericGloveTwinOptions {
   std::int64_t report_period_ns = 10'000'000;  // 100 Hz
   int battery_every = 10;                      // every Nth report is the battery report (ID 2)
   HidGloveScript script = default_glove_motion;
+  std::uint16_t firmware_version = 0x0102;     // feature report 3, read-only
 };
+
+/// The generic glove twin's feature report (settings) and its vendor usages (page 0xFF00).
+inline constexpr std::uint8_t kGenericFeatureReport = 3;
+inline constexpr std::uint16_t kGenericUsageFirmware = 0x21;
+inline constexpr std::uint16_t kGenericUsageInterval = 0x22;
 
 /// The generic glove twin's descriptor: report ID 1 carries five 16-bit axes X, Y, Z, Rx, Ry
 /// (Generic Desktop, 0..1023; thumb to little, the script's near sensors 0, 3, 6, 9, 12) and 8
-/// buttons; report ID 2 a vendor-defined battery byte.
+/// buttons; report ID 2 a vendor-defined battery byte; feature report ID 3 the settings: firmware
+/// version (16 bits, Constant) and the input report interval in ms (8 bits, 1..100). Setting the
+/// interval changes the rate of the input reports at once; the twin stalls a SET that changes the
+/// version or asks for an interval outside 1..100.
 [[nodiscard]] std::span<const std::uint8_t> generic_glove_twin_descriptor() noexcept;
 /// A glove config (JSON) mapping the twin's axes to the five fingers.
 [[nodiscard]] std::string generic_glove_twin_config_json();

@@ -11,10 +11,20 @@
 #include "gl_program.hpp"
 #include "tactus/render/camera.hpp"
 #include "tactus/render/mesh_prep.hpp"
+#include "tactus/render/reference.hpp"
 #include "tactus/render/shader_gen.hpp"
 #include "tactus/render/target.hpp"
 
 namespace tactus::render {
+
+ImageError error_against_reference(const Scene& scene, const Camera& camera, const Image& image, Shading shading,
+                                   bool blinn) {
+  reference::Options ro;
+  ro.shading = shading;
+  ro.blinn = blinn;
+  const auto ref = reference::render(scene, camera, image.width, image.height, ro);
+  return compare_images(ref.image, image);
+}
 
 FrameTiming summarise_ms(std::vector<double> s) {
   FrameTiming t;
@@ -94,7 +104,8 @@ Result<BareDraw> BareDraw::create(const Scene& scene, std::size_t object_index, 
   glEnableVertexAttribArray(0);
   glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
   glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<const void*>(3 * sizeof(float)));  // NOLINT
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float),
+                        reinterpret_cast<const void*>(3 * sizeof(float)));  // NOLINT
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, impl->ebo.get());
   glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(rm->indices.size() * sizeof(std::uint32_t)),
                rm->indices.data(), GL_STATIC_DRAW);

@@ -45,9 +45,9 @@ Rgb light_term(const Material& m, const Vec3& N, const Vec3& L, const Vec3& V, b
 struct WorldMesh {
   std::size_t scene_index = 0;
   const Material* material = nullptr;
-  std::vector<Vec3> p;       // world positions
-  std::vector<Vec3> n;       // world normals (inverse transpose, not renormalised: as GL interpolates)
-  std::vector<Vec3> n_obj;   // object normals
+  std::vector<Vec3> p;      // world positions
+  std::vector<Vec3> n;      // world normals (inverse transpose, not renormalised: as GL interpolates)
+  std::vector<Vec3> n_obj;  // object normals
   std::vector<std::uint32_t> idx;
   std::vector<Vec3> centroid_obj;
   std::vector<Vec3> face_obj;
@@ -105,7 +105,9 @@ std::uint8_t to_byte(double v) noexcept {
 bool Frame::interior(int x, int y, bool same_triangle) const noexcept {
   const int w = image.width, h = image.height;
   if (x < 1 || y < 1 || x >= w - 1 || y >= h - 1) return false;
-  const auto at = [w](int xx, int yy) { return static_cast<std::size_t>(yy) * static_cast<std::size_t>(w) + static_cast<std::size_t>(xx); };
+  const auto at = [w](int xx, int yy) {
+    return static_cast<std::size_t>(yy) * static_cast<std::size_t>(w) + static_cast<std::size_t>(xx);
+  };
   const auto o = object[at(x, y)];
   const auto t = triangle[at(x, y)];
   for (int dy = -1; dy <= 1; ++dy)
@@ -148,8 +150,8 @@ Frame render(const Scene& scene, const Camera& camera, int width, int height, co
     wm.material = &*so.material;
     wm.transform = so.transform;
     const auto mm = so.transform.matrix();
-    const glm::dmat4 m4(mm[0], mm[1], mm[2], mm[3], mm[4], mm[5], mm[6], mm[7], mm[8], mm[9], mm[10], mm[11],
-                        mm[12], mm[13], mm[14], mm[15]);
+    const glm::dmat4 m4(mm[0], mm[1], mm[2], mm[3], mm[4], mm[5], mm[6], mm[7], mm[8], mm[9], mm[10], mm[11], mm[12],
+                        mm[13], mm[14], mm[15]);
     wm.normal_mat = glm::transpose(glm::inverse(glm::dmat3(m4)));
     for (std::size_t v = 0; v < rm->positions.size(); ++v) {
       wm.p.push_back(so.transform.apply_point(rm->positions[v]));
@@ -181,6 +183,60 @@ Frame render(const Scene& scene, const Camera& camera, int width, int height, co
   const Vec3 eye = camera.position;
   const Rgb bg = scene.fog ? scene.fog->color : Rgb{0.0, 0.0, 0.0};
 
+  // Screen tiles: each front-facing triangle is listed in the tiles its projected bounding box
+  // (plus a pixel of margin) touches, so a pixel's ray is tested only against its tile's triangles.
+  // The tests themselves and their order (mesh, then triangle) are those of a ray against every
+  // triangle, so the image is the same. A triangle with a corner at or behind the eye plane has no
+  // bounded projection and is listed in every tile.
+  const int kTile = opts.tiled ? 16 : std::max(width, height);  // untiled: one tile, every triangle per ray
+  const int tiles_x = (width + kTile - 1) / kTile, tiles_y = (height + kTile - 1) / kTile;
+  struct TriRef {
+    std::uint32_t mesh, tri;  // index into meshes, first index of the triangle
+  };
+  std::vector<std::vector<TriRef>> tiles(static_cast<std::size_t>(tiles_x) * static_cast<std::size_t>(tiles_y));
+  const glm::dmat4 view_proj = vp.projection * vp.view;
+  for (std::size_t mi = 0; mi < meshes.size(); ++mi) {
+    const WorldMesh& wm = meshes[mi];
+    for (std::size_t t = 0; t < wm.idx.size(); t += 3) {
+      const Vec3& a = wm.p[wm.idx[t]];
+      const Vec3& b = wm.p[wm.idx[t + 1]];
+      const Vec3& c = wm.p[wm.idx[t + 2]];
+      if (dot(cross(b - a, c - a), eye - a) <= 0.0) continue;  // back face: no ray hits it
+      double x0 = 0.0, x1 = width, y0 = 0.0, y1 = height;
+      bool bounded = true;
+      double lo_x = std::numeric_limits<double>::infinity(), hi_x = -lo_x, lo_y = lo_x, hi_y = -lo_x;
+      for (const Vec3* q : {&a, &b, &c}) {
+        const glm::dvec4 clip = view_proj * glm::dvec4(q->x, q->y, q->z, 1.0);
+        if (!(clip.w > 1e-9)) {
+          bounded = false;
+          break;
+        }
+        const double px = (clip.x / clip.w + 1.0) * 0.5 * width, py = (1.0 - clip.y / clip.w) * 0.5 * height;
+        lo_x = std::min(lo_x, px);
+        hi_x = std::max(hi_x, px);
+        lo_y = std::min(lo_y, py);
+        hi_y = std::max(hi_y, py);
+      }
+      if (bounded && opts.tiled) {
+        x0 = lo_x - 1.0;
+        x1 = hi_x + 1.0;
+        y0 = lo_y - 1.0;
+        y1 = hi_y + 1.0;
+        if (x1 < 0.0 || y1 < 0.0 || x0 > width || y0 > height) continue;  // off screen
+      }
+      const int tx0 = std::clamp(static_cast<int>(std::floor(x0)) / kTile, 0, tiles_x - 1);
+      const int tx1 =
+          std::clamp(static_cast<int>(std::floor(std::min(x1, static_cast<double>(width)))) / kTile, 0, tiles_x - 1);
+      const int ty0 = std::clamp(static_cast<int>(std::floor(y0)) / kTile, 0, tiles_y - 1);
+      const int ty1 =
+          std::clamp(static_cast<int>(std::floor(std::min(y1, static_cast<double>(height)))) / kTile, 0, tiles_y - 1);
+      for (int ty = ty0; ty <= ty1; ++ty)
+        for (int tx = tx0; tx <= tx1; ++tx)
+          tiles[static_cast<std::size_t>(ty) * static_cast<std::size_t>(tiles_x) + static_cast<std::size_t>(tx)]
+              .push_back(TriRef{static_cast<std::uint32_t>(mi), static_cast<std::uint32_t>(t)});
+    }
+  }
+
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
       const double nx = 2.0 * (x + 0.5) / width - 1.0;
@@ -192,40 +248,35 @@ Frame render(const Scene& scene, const Camera& camera, int width, int height, co
       const WorldMesh* best_mesh = nullptr;
       std::size_t best_tri = 0;
       double best_u = 0.0, best_v = 0.0;
-      for (const auto& wm : meshes) {
-        // Bounding sphere rejection.
-        const Vec3 oc = wm.centre - eye;
-        const double dl = norm(dir);
-        const double along = dot(oc, dir) / dl;
-        const double perp2 = dot(oc, oc) - along * along;
-        if (perp2 > wm.radius * wm.radius * 1.0001 + 1e-12) continue;
-        for (std::size_t t = 0; t < wm.idx.size(); t += 3) {
-          const Vec3& a = wm.p[wm.idx[t]];
-          const Vec3& b = wm.p[wm.idx[t + 1]];
-          const Vec3& c = wm.p[wm.idx[t + 2]];
-          const Vec3 e1 = b - a, e2 = c - a;
-          // Back-face culling: front faces wind counter-clockwise as seen from the eye.
-          if (dot(cross(e1, e2), eye - a) <= 0.0) continue;
-          const Vec3 pv = cross(dir, e2);
-          const double det = dot(e1, pv);
-          if (std::abs(det) < 1e-300) continue;
-          const double inv = 1.0 / det;
-          const Vec3 tv = eye - a;
-          const double u = dot(tv, pv) * inv;
-          if (u < 0.0 || u > 1.0) continue;
-          const Vec3 qv = cross(tv, e1);
-          const double v = dot(dir, qv) * inv;
-          if (v < 0.0 || u + v > 1.0) continue;
-          const double tt = dot(e2, qv) * inv;
-          if (tt < camera.near_m || tt > camera.far_m || tt >= best_t) continue;
-          best_t = tt;
-          best_mesh = &wm;
-          best_tri = t;
-          best_u = u;
-          best_v = v;
-        }
+      const auto& tile = tiles[static_cast<std::size_t>(y / kTile) * static_cast<std::size_t>(tiles_x) +
+                               static_cast<std::size_t>(x / kTile)];
+      for (const TriRef& ref : tile) {
+        const WorldMesh& wm = meshes[ref.mesh];
+        const std::size_t t = ref.tri;
+        const Vec3& a = wm.p[wm.idx[t]];
+        const Vec3& b = wm.p[wm.idx[t + 1]];
+        const Vec3& c = wm.p[wm.idx[t + 2]];
+        const Vec3 e1 = b - a, e2 = c - a;
+        const Vec3 pv = cross(dir, e2);
+        const double det = dot(e1, pv);
+        if (std::abs(det) < 1e-300) continue;
+        const double inv = 1.0 / det;
+        const Vec3 tv = eye - a;
+        const double u = dot(tv, pv) * inv;
+        if (u < 0.0 || u > 1.0) continue;
+        const Vec3 qv = cross(tv, e1);
+        const double v = dot(dir, qv) * inv;
+        if (v < 0.0 || u + v > 1.0) continue;
+        const double tt = dot(e2, qv) * inv;
+        if (tt < camera.near_m || tt > camera.far_m || tt >= best_t) continue;
+        best_t = tt;
+        best_mesh = &wm;
+        best_tri = t;
+        best_u = u;
+        best_v = v;
       }
-      const std::size_t pi = static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x);
+      const std::size_t pi =
+          static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x);
       Rgb I = bg;
       if (best_mesh != nullptr) {
         const WorldMesh& wm = *best_mesh;

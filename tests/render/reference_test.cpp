@@ -179,5 +179,58 @@ TEST(ReferenceRaster, NoLightsGivesExactlyAmbientTimesKa) {
   EXPECT_EQ(f.object[16 * 32 + 16], 0);
 }
 
+TEST(ReferenceRaster, TiledRaysSeeExactlyWhatEveryTriangleAgainstEveryRaySees) {
+  // The hard cases for binning by projected bounds: a floor running behind the eye (corners with no
+  // projection), objects overlapping in depth, one partly off screen, one smaller than a pixel, and an
+  // image size that is no multiple of the tile.
+  Scene s;
+  s.camera.position = {0.0, 0.6, 1.5};
+  s.camera.target = {0.0, 0.2, 0.0};
+  s.camera.fov_y_deg = 70.0;
+  s.camera.near_m = 0.05;
+  s.camera.far_m = 30.0;
+  s.ambient = {0.2, 0.2, 0.2};
+  s.lights = {point_at({1.0, 2.0, 1.0})};
+  s.lights[0].intensity = {0.8, 0.8, 0.8};
+  const Material m{{1.0, 1.0, 1.0}, {0.6, 0.5, 0.4}, {0.5, 0.5, 0.5}, 16.0};
+  SceneObject floor;
+  floor.mesh = make_plane(20.0, 20.0);  // from 10 m in front to 10 m behind the eye
+  floor.material = m;
+  s.objects.push_back(floor);
+  for (const auto& [pos, r] : {std::pair{Vec3{0.0, 0.3, 0.0}, 0.3},
+                               {Vec3{0.15, 0.35, 0.2}, 0.2},
+                               {Vec3{-1.4, 0.4, -0.5}, 0.5},
+                               {Vec3{0.4, 0.05, 0.6}, 0.004}}) {
+    SceneObject o;
+    o.mesh = make_sphere(1.0, 24, 12);
+    o.transform.translate_m = pos;
+    o.transform.scale = {r, r, r};
+    o.material = m;
+    s.objects.push_back(o);
+  }
+  for (const Shading sh : {Shading::phong, Shading::flat}) {
+    Options tiled;
+    tiled.shading = sh;
+    Options brute = tiled;
+    brute.tiled = false;
+    const int w = 97, h = 61;
+    const auto a = render(s, s.camera, w, h, tiled);
+    const auto b = render(s, s.camera, w, h, brute);
+    EXPECT_EQ(a.image.rgba, b.image.rgba) << to_string(sh);
+    EXPECT_EQ(a.object, b.object);
+    EXPECT_EQ(a.triangle, b.triangle);
+    EXPECT_EQ(a.depth_m, b.depth_m);
+    std::size_t floor_px = 0, objects_seen = 0;
+    std::vector<bool> seen(s.objects.size(), false);
+    for (const auto o : a.object) {
+      if (o == 0) ++floor_px;
+      if (o >= 0) seen[static_cast<std::size_t>(o)] = true;
+    }
+    for (const bool v : seen) objects_seen += v ? 1 : 0;
+    EXPECT_GT(floor_px, 1000u) << "the floor fills the lower image";
+    EXPECT_GE(objects_seen, 4u) << "floor and at least three spheres are visible";
+  }
+}
+
 }  // namespace
 }  // namespace tactus::render::reference

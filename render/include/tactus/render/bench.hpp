@@ -8,6 +8,7 @@
 
 #include "tactus/core/result.hpp"
 #include "tactus/core/scene.hpp"
+#include "tactus/render/image.hpp"
 
 namespace tactus::render {
 
@@ -22,6 +23,14 @@ struct FrameTiming {
 /// followed by glFinish; the time of each is taken on the monotonic clock.
 [[nodiscard]] FrameTiming time_frames(const std::function<void()>& frame, int warmup, int frames);
 [[nodiscard]] FrameTiming summarise_ms(std::vector<double> samples_ms);
+
+/// The error of `image` (what GL drew of `scene` from `camera`, at the image's size) against the
+/// double-precision CPU reference in `shading` (flat, gouraud or phong; the reference lights
+/// wireframe as gouraud surfaces), over every pixel: silhouette pixels that differ by a pixel of
+/// coverage count too. The reference costs about 1 s for the 134,754-triangle torus at 1280×720 on
+/// this machine's llvmpipe host (see docs/render.md).
+[[nodiscard]] ImageError error_against_reference(const Scene& scene, const Camera& camera, const Image& image,
+                                                 Shading shading = Shading::phong, bool blinn = false);
 
 class BareDraw {
  public:

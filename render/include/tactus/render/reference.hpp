@@ -1,7 +1,7 @@
 // A CPU reference of the whole lighting pipeline in double precision: the lighting equation of
 // DESIGN.md, fog, and each shading model, evaluated per pixel by casting a ray through the pixel
-// centre (so interpolation is exactly perspective-correct, as GL's is). Slow; for tests and for the
-// error columns of `tactus bench render`.
+// centre (so interpolation is exactly perspective-correct, as GL's is) against the triangles binned
+// into the pixel's screen tile. For tests and for the error columns of `tactus bench render`.
 #pragma once
 
 #include <array>
@@ -34,6 +34,10 @@ namespace tactus::render::reference {
 struct Options {
   Shading shading = Shading::phong;  // wireframe renders as gouraud-lit surfaces (see edges in the tests)
   bool blinn = false;
+  /// Bin triangles into 16 × 16 pixel screen tiles by their projected bounding boxes, so a ray is
+  /// tested only against its tile's triangles (same tests, same order, same image as untiled).
+  /// false: every front-facing triangle against every ray (the slow oracle the tiles are tested against).
+  bool tiled = true;
 };
 
 struct Frame {

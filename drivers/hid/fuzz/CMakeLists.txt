@@ -10,7 +10,7 @@ set(_hid_sources
   ${CMAKE_CURRENT_SOURCE_DIR}/../src/hid_generic_glove.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/../src/hid_feature.cpp)
 
-foreach(name hid_descriptor fivedt hid_recording)
+foreach(name hid_descriptor fivedt hid_recording hid_feature)
   add_executable(fuzz_${name}_run fuzz_${name}.cpp fuzz_main.cpp)
   target_link_libraries(fuzz_${name}_run PRIVATE tactus::drivers)
   tactus_set_warnings(fuzz_${name}_run)

@@ -9,7 +9,7 @@ tactus_add_test(NAME tactus_hid_tests
 target_include_directories(tactus_hid_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 
 # Fuzz runners: 10^5 mutated inputs each (about a second each in a release build).
-foreach(name hid_descriptor fivedt hid_recording)
+foreach(name hid_descriptor fivedt hid_recording hid_feature)
   add_test(NAME fuzz_${name} COMMAND fuzz_${name}_run --runs 100000)
   set_tests_properties(fuzz_${name} PROPERTIES LABELS "drivers;hid;fuzz" TIMEOUT 120)
 endforeach()

@@ -40,9 +40,12 @@ std::vector<Sample> edge_samples(const Scene& s, int w, int h, const reference::
               nearest = std::min(nearest, d);
               farthest = std::max(farthest, d);
             }
-          if (farthest < pr->depth_m - 0.05) out.push_back({pr->x, pr->y, false, false});  // behind a surface
-          else if (nearest > pr->depth_m - 0.005) out.push_back({pr->x, pr->y, true, false});
-          else out.push_back({pr->x, pr->y, false, true});
+          if (farthest < pr->depth_m - 0.05)
+            out.push_back({pr->x, pr->y, false, false});  // behind a surface
+          else if (nearest > pr->depth_m - 0.005)
+            out.push_back({pr->x, pr->y, true, false});
+          else
+            out.push_back({pr->x, pr->y, false, true});
         }
       }
     }
@@ -133,6 +136,33 @@ TEST_F(WireframeGLTest, AnObjectInFrontHidesTheEdgesOfOneBehind) {
       if (gl.at(x, y)[1] > 0) ++green_outside;
   EXPECT_GT(checked, 400u);
   EXPECT_GT(green_outside, 100u) << "the sphere's visible edges should be drawn around the box";
+}
+
+TEST_F(WireframeGLTest, EdgeColoursAreTheReferencesGouraudLighting) {
+  // Edges are lit per vertex like Gouraud, and Gouraud colour is continuous across an edge: an edge
+  // pixel shows the reference's Gouraud colour at that pixel, up to the colour change over the half
+  // pixel a line may sit off the true edge (measured: at most 2/255 on this sphere).
+  const int w = 128, h = 128;
+  Scene s = lit_sphere_scene();
+  s.objects[0].mesh = make_sphere(1.0, 24, 12);
+  const Image gl = render_gl(s, Shading::wireframe, w, h);
+  reference::Options ro;
+  ro.shading = Shading::gouraud;
+  const auto ref = reference::render(s, s.camera, w, h, ro);
+  std::size_t edge_px = 0;
+  int worst = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const auto* p = gl.at(x, y);
+      if (p[0] + p[1] + p[2] == 0) continue;     // not an edge pixel (background or empty face)
+      if (!ref.interior(x, y, false)) continue;  // near the silhouette the surface may not be there
+      ++edge_px;
+      int d = 0;
+      for (int ch = 0; ch < 3; ++ch) d = std::max(d, std::abs(int{p[ch]} - int{ref.image.at(x, y)[ch]}));
+      worst = std::max(worst, d);
+    }
+  EXPECT_GT(edge_px, 500u);
+  EXPECT_LE(worst, 3) << "edge pixels lit unlike the surface they lie on";
 }
 
 }  // namespace

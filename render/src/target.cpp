@@ -85,4 +85,6 @@ void RenderTarget::bind() noexcept {
   glViewport(0, 0, width_, height_);
 }
 
+void finish_gl() noexcept { glFinish(); }
+
 }  // namespace tactus::render

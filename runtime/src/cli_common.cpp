@@ -40,6 +40,8 @@ void add_session_flags(CLI::App& sub, SessionFlags& f, double default_duration_s
   sub.add_option("--spin-us", f.spin_us, "Busy-wait this many µs before each haptic deadline")
       ->check(CLI::Range(0.0, 500.0));
   sub.add_flag("--no-rt", f.no_rt, "Do not request SCHED_FIFO or mlockall");
+  sub.add_flag("--no-adaptive", f.no_adaptive,
+               "Draw every frame at full resolution and LOD detail instead of holding the render rate");
   sub.add_option("--priority", f.priority, "SCHED_FIFO priority")->check(CLI::Range(1, 99));
   sub.add_option("--cpu", f.cpu, "Pin the haptic thread to this CPU")->check(CLI::Range(0, 1023));
   sub.add_option("--inject-latency", f.inject_latency_ms, "Added transport latency of the simulated device, ms")
@@ -73,6 +75,7 @@ Result<runtime::SessionOptions> session_options(const SessionFlags& f) {
   if (!f.shading.empty()) o.shading = parse_shading(f.shading);
   o.out_dir = f.out_dir;
   o.record_ticks = !f.trace.empty();
+  o.adaptive = !f.no_adaptive;
   return o;
 }
 

@@ -37,6 +37,7 @@ struct SessionFlags {
   int priority = 80;
   int cpu = -1;
   double inject_latency_ms = 0.0;
+  bool no_adaptive = false;
 };
 
 void add_session_flags(CLI::App& sub, SessionFlags& f, double default_duration_s);

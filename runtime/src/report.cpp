@@ -36,6 +36,15 @@ nlohmann::json session_json(const SessionReport& r) {
   put("input_to_force_us", r.input_to_force_ns);
   put("motion_to_photon_us", r.motion_to_photon_ns);
   put("frame_time_us", r.frame_time_ns);
+  put("render_work_us", r.render_work_ns);
+  if (r.adaptive.enabled) {
+    j["adaptive"] = {{"holding_fraction", r.adaptive.holding_fraction},
+                     {"lod_error_px", r.adaptive.lod_error_px},
+                     {"resolution_scale", r.adaptive.resolution_scale},
+                     {"min_resolution_scale", r.adaptive.min_resolution_scale},
+                     {"paying_error_px", r.adaptive.paying_error_px},
+                     {"max_paying_error_px", r.adaptive.max_paying_error_px}};
+  }
   j["display"] = r.display;
   j["limiter"] = {{"clamped", r.limiter_clamped}, {"nonfinite", r.limiter_nonfinite}, {"stale", r.limiter_stale},
                   {"watchdog_trips", r.watchdog_trips}};

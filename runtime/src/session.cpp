@@ -3,6 +3,7 @@
 #include "tactus/runtime/haptic_pipeline.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +15,7 @@
 #include "tactus/core/triple_buffer.hpp"
 #include "tactus/haptics/limiter.hpp"
 #include "tactus/haptics/world.hpp"
+#include "tactus/render/adaptive.hpp"
 #include "tactus/render/context.hpp"
 #include "tactus/render/image.hpp"
 #include "tactus/render/renderer.hpp"
@@ -44,7 +46,8 @@ struct RenderResult {
   double hz = 0.0;
   std::string display;
   std::string error;
-  Histogram frame_time_ns, motion_to_photon_ns;
+  Histogram frame_time_ns, render_work_ns, motion_to_photon_ns;
+  AdaptiveSummary adaptive;
   std::vector<FrameRecord> log;
   std::optional<std::filesystem::path> png;
 };
@@ -119,6 +122,11 @@ void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, Tr
   };
   const std::int64_t loop_start = clock.now_ns();
   bool stalled_once = false;
+  render::AdaptiveController adaptive({.target_hz = opt.render_hz});
+  constexpr int kScaleSteps = 16;
+  std::array<std::optional<render::RenderTarget>, kScaleSteps> reduced;  // per resolution step, made on first use
+  std::uint64_t holding_frames = 0;
+  res.adaptive.enabled = opt.adaptive;
   while (!shared.stop.load(std::memory_order_acquire)) {
     if (opt.render_stall_ms > 0 && !stalled_once &&
         clock.now_ns() - loop_start >= static_cast<std::int64_t>(opt.render_stall_at_s * 1e9)) {
@@ -140,24 +148,72 @@ void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, Tr
     }
     const std::int64_t t0 = clock.now_ns();
     const Snapshot& snap = from_haptics.read();
-    if (window) {
-      window->bind();
-      draw_frame(snap, window->width(), window->height());
-      window->swap_buffers();
-    } else {
-      headless->bind();
-      draw_frame(snap, opt.width, opt.height);
+    const int out_w = window ? window->width() : opt.width;
+    const int out_h = window ? window->height() : opt.height;
+    const std::uint32_t out_fbo = window ? 0u : headless->target().framebuffer();
+    // The adaptive controller's settings for this frame: the LOD error budget, and a reduced
+    // render resolution whose image is scaled up into the output (RenderTarget::blit_to).
+    // The scale is taken in steps of 1/16 so that a target is made once per step and size, not
+    // every frame the controller moves a little.
+    const int step = opt.adaptive ? std::clamp(static_cast<int>(std::ceil(adaptive.state().resolution_scale * kScaleSteps - 1e-9)), 1, kScaleSteps)
+                                  : kScaleSteps;
+    const int draw_w = std::max(1, out_w * step / kScaleSteps);
+    const int draw_h = std::max(1, out_h * step / kScaleSteps);
+    if (opt.adaptive) renderer->set_lod_error_px(adaptive.state().lod_error_px);
+    bool drawn = false;
+    if (step < kScaleSteps) {
+      auto& small = reduced[static_cast<std::size_t>(step)];
+      if (!small || small->width() != draw_w || small->height() != draw_h) {
+        small.reset();
+        if (auto t = render::RenderTarget::create(draw_w, draw_h)) small.emplace(std::move(t).value());
+      }
+      if (small) {
+        small->bind();
+        draw_frame(snap, draw_w, draw_h);
+        small->blit_to(out_fbo, out_w, out_h);
+        drawn = true;
+      }
     }
-    if (headless) headless->finish();
+    if (!drawn) {
+      if (window) window->bind(); else headless->bind();
+      draw_frame(snap, out_w, out_h);
+    }
+    // Presented: headless when the GL work is done; a window when the swap is done and the GL
+    // work behind it has finished (glFinish after the swap).
+    std::int64_t t_drawn = 0;
+    if (window) {
+      render::finish_gl();
+      t_drawn = clock.now_ns();
+      window->swap_buffers();
+      render::finish_gl();
+    } else {
+      headless->finish();
+      t_drawn = clock.now_ns();
+    }
     const std::int64_t t1 = clock.now_ns();
     if (!window) schedule.on_tick_done(t1);
     res.frame_time_ns.record(t1 - t0);
+    res.render_work_ns.record(t_drawn - t0);
+    if (opt.adaptive) {
+      // Fed the work time: a window's swap waits for vsync, which is not the renderer's cost.
+      const auto& st = adaptive.update(static_cast<double>(t_drawn - t0) * 1e-9, renderer->last_stats().max_projected_error_px);
+      holding_frames += st.holding ? 1 : 0;
+      res.adaptive.min_resolution_scale = std::min(res.adaptive.min_resolution_scale, st.resolution_scale);
+      res.adaptive.max_paying_error_px = std::max(res.adaptive.max_paying_error_px, st.paying_error_px);
+    }
     if (snap.seq > 0) res.motion_to_photon_ns.record(t1 - snap.t_sample_ns);
     if (res.log.size() < max_log) res.log.push_back(FrameRecord{t0, t1, snap.t_sample_ns, snap.seq});
     if (first < 0) first = t1;
     last = t1;
     ++res.frames;
     shared.frames.store(res.frames, std::memory_order_relaxed);
+  }
+  if (opt.adaptive) {
+    const auto& st = adaptive.state();
+    res.adaptive.holding_fraction = res.frames ? static_cast<double>(holding_frames) / static_cast<double>(res.frames) : 0.0;
+    res.adaptive.lod_error_px = st.lod_error_px;
+    res.adaptive.resolution_scale = st.resolution_scale;
+    res.adaptive.paying_error_px = st.paying_error_px;
   }
   res.hz = (res.frames > 1 && last > first) ? static_cast<double>(res.frames - 1) * 1e9 / static_cast<double>(last - first) : 0.0;
   if (opt.keep_last_frame && !opt.out_dir.empty()) {
@@ -262,6 +318,8 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
   report.display = rres.display;
   report.frame_time_ns = rres.frame_time_ns;
   report.motion_to_photon_ns = rres.motion_to_photon_ns;
+  report.render_work_ns = rres.render_work_ns;
+  report.adaptive = rres.adaptive;
   report.input_to_force_ns = hs.input_to_force_ns;
   report.limiter_clamped = hs.limiter.clamp_count();
   report.limiter_nonfinite = hs.limiter.nonfinite_count();

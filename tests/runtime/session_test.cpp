@@ -48,6 +48,46 @@ TEST(Session, BothLoopsRunAndMeasureEveryDistribution) {
   EXPECT_LT(*d, 3e6);
 }
 
+// A render rate this machine cannot hold at full quality (400 Hz at 640×480 on a software
+// rasteriser): the adaptive controller trades LOD error and resolution and the report says what it
+// paid; switched off, it pays nothing and draws every frame at full quality.
+TEST(Session, AdaptiveRenderingTradesQualityForRateAndSaysWhatItPaid) {
+  Clock& clock = MonotonicClock::instance();
+  auto run = [&](bool adaptive) {
+    auto dev = open_devices(DeviceChoice{}, clock);
+    EXPECT_TRUE(dev.ok());
+    SessionDevices sd;
+    sd.force = dev->force.get();
+    sd.mapping = dev->mapping;
+    sd.on_start = dev->on_start;
+    SessionOptions opt;
+    opt.duration_s = 2.0;
+    opt.display = DisplayMode::headless;
+    opt.width = 640;
+    opt.height = 480;
+    opt.render_hz = 400;
+    opt.adaptive = adaptive;
+    opt.realtime.lock_memory = false;
+    std::atomic<bool> stop{false};
+    auto r = run_session(demo_scene(), sd, opt, clock, stop);
+    EXPECT_TRUE(r.ok());
+    return r.ok() ? std::move(r).value() : SessionReport{};
+  };
+  const SessionReport on = run(true);
+  ASSERT_TRUE(on.render_error.empty()) << on.render_error;
+  ASSERT_GT(on.frames, 20u);
+  EXPECT_TRUE(on.adaptive.enabled);
+  EXPECT_TRUE(on.adaptive.lod_error_px > 0.5 || on.adaptive.min_resolution_scale < 1.0)
+      << "lod " << on.adaptive.lod_error_px << " px, scale " << on.adaptive.min_resolution_scale;
+  EXPECT_GT(on.adaptive.max_paying_error_px, 0.0);
+  EXPECT_GE(on.adaptive.min_resolution_scale, 0.5) << "never below the controller's floor";
+  EXPECT_GT(on.render_work_ns.count(), 20u);
+  const SessionReport off = run(false);
+  EXPECT_FALSE(off.adaptive.enabled);
+  EXPECT_EQ(off.adaptive.max_paying_error_px, 0.0);
+  EXPECT_EQ(off.adaptive.min_resolution_scale, 1.0);
+}
+
 TEST(Session, StopFlagEndsAnOpenEndedSession) {
   Clock& clock = MonotonicClock::instance();
   auto dev = open_devices(DeviceChoice{}, clock);

@@ -53,6 +53,10 @@ GlName make_renderbuffer();
 GlName make_texture();
 GlName make_query();
 
+/// glFinish on the calling thread's current context: after a buffer swap, the point a frame counts
+/// as presented (and a motion-to-photon stamp is taken).
+void finish_gl() noexcept;
+
 /// An FBO of width × height with an RGBA8 colour and a DEPTH24 renderbuffer.
 class RenderTarget {
  public:

@@ -49,6 +49,20 @@ struct SessionOptions {
   /// it starts (tests and `tactus latency --stall-render`).
   double render_stall_at_s = 0.0;
   double render_stall_ms = 0.0;
+  /// Hold render_hz by trading LOD error and render resolution (render::AdaptiveController). Off:
+  /// every frame at full resolution with the sub-pixel LOD budget.
+  bool adaptive = true;
+};
+
+/// What the adaptive controller did over a run.
+struct AdaptiveSummary {
+  bool enabled = false;
+  double holding_fraction = 0.0;   // frames whose smoothed time was within the budget
+  double lod_error_px = 0.0;       // at the end of the run
+  double resolution_scale = 1.0;   // at the end of the run
+  double min_resolution_scale = 1.0;
+  double max_paying_error_px = 0.0;  // the largest image error paid, output pixels
+  double paying_error_px = 0.0;      // at the end of the run
 };
 
 /// One haptic tick as recorded for traces (fixed size, preallocated).
@@ -80,6 +94,8 @@ struct SessionReport {
   std::uint64_t dropped_frames = 0;   // render deadlines missed
   std::string display;                // "window", "headless: <EGL description>", or "none: <why>"
   Histogram frame_time_ns;            // start of frame → presented
+  Histogram render_work_ns;           // start of frame → drawn (before a window's swap waits for vsync)
+  AdaptiveSummary adaptive;
   Histogram motion_to_photon_ns;      // device sample timestamp → frame presented
   Histogram input_to_force_ns;        // device sample timestamp → force written
   std::uint64_t limiter_clamped = 0, limiter_nonfinite = 0, limiter_stale = 0, watchdog_trips = 0;

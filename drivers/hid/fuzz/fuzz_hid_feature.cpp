@@ -41,13 +41,32 @@ class AnsweringTransport final : public HidTransport {
   std::span<const std::uint8_t> answer_;
 };
 
+// A settings report with IDs (16-bit constant version, 8-bit interval 1..100), as the generic
+// glove twin declares it; and a signed 12-bit feature without report IDs.
+const std::vector<std::uint8_t> kWithIds = {0x06, 0x00, 0xFF, 0x09, 0x01, 0xA1, 0x01, 0x85, 0x03, 0x09, 0x21,
+                                            0x15, 0x00, 0x27, 0xFF, 0xFF, 0x00, 0x00, 0x75, 0x10, 0x95, 0x01,
+                                            0xB1, 0x03, 0x09, 0x22, 0x15, 0x01, 0x25, 0x64, 0x75, 0x08, 0xB1,
+                                            0x02, 0xC0};
+const std::vector<std::uint8_t> kNoIds = {0x06, 0x00, 0xFF, 0x09, 0x01, 0xA1, 0x01, 0x09, 0x30, 0x16, 0x00,
+                                          0xF8, 0x26, 0xFF, 0x07, 0x75, 0x0C, 0x95, 0x02, 0xB1, 0x02, 0x75,
+                                          0x08, 0x95, 0x01, 0xB1, 0x03, 0xC0};
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size < 1) return 0;
-  const std::size_t split = std::min<std::size_t>(size - 1, static_cast<std::size_t>(data[0]) * 4);
-  const std::span<const std::uint8_t> desc(data + 1, split);
-  const std::span<const std::uint8_t> answer(data + 1 + split, size - 1 - split);
+  // First byte, bit 0 clear: one of the known descriptors (bit 1 picks it) and the rest is the
+  // device's answer, so most inputs reach the answer checks; bit 0 set: the next data[0] / 2 * 4
+  // bytes are the descriptor itself.
+  std::span<const std::uint8_t> desc, answer;
+  if ((data[0] & 1) == 0) {
+    desc = (data[0] & 2) ? std::span<const std::uint8_t>(kNoIds) : std::span<const std::uint8_t>(kWithIds);
+    answer = std::span(data + 1, size - 1);
+  } else {
+    const std::size_t split = std::min<std::size_t>(size - 1, static_cast<std::size_t>(data[0] >> 1) * 4);
+    desc = std::span(data + 1, split);
+    answer = std::span(data + 1 + split, size - 1 - split);
+  }
   auto d = parse_hid_descriptor(desc);
   if (!d) return 0;
   AnsweringTransport t(desc, answer);
@@ -77,26 +96,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 std::vector<std::vector<std::uint8_t>> fuzz_seeds() {
   const auto with_split = [](std::vector<std::uint8_t> desc, std::vector<std::uint8_t> answer) {
     std::vector<std::uint8_t> in;
-    in.push_back(static_cast<std::uint8_t>((desc.size() + 3) / 4));
+    in.push_back(static_cast<std::uint8_t>((desc.size() + 3) / 4 * 2 + 1));
     desc.resize((desc.size() + 3) / 4 * 4, 0);
     in.insert(in.end(), desc.begin(), desc.end());
     in.insert(in.end(), answer.begin(), answer.end());
     return in;
   };
-  // A settings report with IDs (16-bit constant version, 8-bit interval 1..100), as the generic
-  // glove twin declares it; and a signed 12-bit feature without report IDs.
-  const std::vector<std::uint8_t> with_ids = {0x06, 0x00, 0xFF, 0x09, 0x01, 0xA1, 0x01, 0x85, 0x03, 0x09, 0x21,
-                                              0x15, 0x00, 0x27, 0xFF, 0xFF, 0x00, 0x00, 0x75, 0x10, 0x95, 0x01,
-                                              0xB1, 0x03, 0x09, 0x22, 0x15, 0x01, 0x25, 0x64, 0x75, 0x08, 0xB1,
-                                              0x02, 0xC0};
-  const std::vector<std::uint8_t> no_ids = {0x06, 0x00, 0xFF, 0x09, 0x01, 0xA1, 0x01, 0x09, 0x30, 0x16, 0x00,
-                                            0xF8, 0x26, 0xFF, 0x07, 0x75, 0x0C, 0x95, 0x02, 0xB1, 0x02, 0x75,
-                                            0x08, 0x95, 0x01, 0xB1, 0x03, 0xC0};
+  const auto known = [](std::uint8_t which, std::vector<std::uint8_t> answer) {
+    answer.insert(answer.begin(), which);
+    return answer;
+  };
   return {
-      with_split(with_ids, {4, 3, 0x02, 0x01, 10}),
-      with_split(with_ids, {3, 3, 0x02, 0x01}),
-      with_split(with_ids, {4, 5, 0x02, 0x01, 10}),
-      with_split(no_ids, {5, 0, 0xFF, 0x7F, 0x80}),
-      with_split(no_ids, {}),
+      known(0, {4, 3, 0x02, 0x01, 10}),  known(0, {3, 3, 0x02, 0x01}), known(0, {4, 5, 0x02, 0x01, 10}),
+      known(2, {5, 0, 0xFF, 0x7F, 0x80}), known(2, {}),
+      with_split(kWithIds, {4, 3, 0x02, 0x01, 10}), with_split(kNoIds, {5, 0, 0xFF, 0x7F, 0x80}),
   };
 }

@@ -51,7 +51,7 @@ Result<OpenedDevices> open_devices(const DeviceChoice& choice, Clock& clock) {
     to.start_homed = true;  // the scripted hand does not sweep the grip through its range
     auto twin = std::make_unique<sim::FalconTwin>(clock, to);
     out.twin = twin.get();
-    out.truth = [t = twin.get()] { return t->true_position_m(); };
+    out.truth = [t = twin.get()] { return t->transport_thread_position_m(); };  // on the haptic thread
     // The twin has no real firmware to check: any blob loads (see docs/drivers.md).
     fo.firmware.assign(1024, 0x5a);
     auto dev = drivers::FalconDevice::open(std::move(twin), clock, fo);

@@ -27,16 +27,58 @@ FalconTwin::FalconTwin(Clock& clock, FalconTwinOptions opts)
   if (!kin_.inverse(Vec3{}, centre)) centre = {0.39, 0.39, 0.39};
   index_angle_rad_ = centre;
   if (opts_.start_homed) homed_mask_ = 0x7;
+  added_latency_ns_.store(std::max<std::int64_t>(0, opts_.added_latency_ns), std::memory_order_relaxed);
+  publish();
 }
 
-IoStatus FalconTwin::gate() const {
-  if (!plugged_) return IoStatus::disconnected;
-  if (denied_ || !opened_) return IoStatus::access;
+void FalconTwin::apply_bus_events() noexcept {
+  // A power loss flipped from another thread takes effect here, on the transport's thread.
+  const std::uint32_t u = unplugs_.load(std::memory_order_acquire);
+  if (u != unplugs_seen_) {
+    unplugs_seen_ = u;
+    mode_ = Mode::off;
+    seg_count_ = 0;
+    seg_offset_ = 0;
+    command_ = Command{};
+    motor_force_ = {};
+  }
+  const std::uint32_t r = replugs_.load(std::memory_order_acquire);
+  if (r != replugs_seen_) {
+    replugs_seen_ = r;
+    if (plugged_.load(std::memory_order_acquire)) {
+      mode_ = Mode::boot;  // powered again: the boot loader waits for firmware
+      boot_fill_ = 0;
+      dtr_ = false;
+      baud_ = 9600;
+      homed_mask_ = opts_.start_homed ? 0x7 : 0;
+    }
+  }
+}
+
+IoStatus FalconTwin::gate() noexcept {
+  apply_bus_events();
+  if (!plugged_.load(std::memory_order_acquire)) return IoStatus::disconnected;
+  if (denied_.load(std::memory_order_acquire) || !opened_.load(std::memory_order_acquire)) return IoStatus::access;
   return IoStatus::ok;
 }
 
+void FalconTwin::publish() noexcept {
+  FalconTwinObservation& o = observed_.back();
+  o.position_m = p_;
+  o.velocity_m_per_s = v_;
+  o.motor_force_n = motor_force_;
+  o.command = command_;
+  o.commands_received = commands_received_;
+  o.firmware_loads_started = loads_started_;
+  o.running = mode_ == Mode::running;
+  o.unplugs = unplugs_seen_;
+  observed_.publish();
+}
+
+const FalconTwinObservation& FalconTwin::observed() const { return observed_.read(); }
+
 void FalconTwin::queue(std::span<const std::uint8_t> bytes) {
-  const std::int64_t ready = clock_.now_ns() + opts_.added_latency_ns;
+  const std::int64_t ready = clock_.now_ns() + added_latency_ns_.load(std::memory_order_relaxed);
   std::size_t pos = 0;
   while (pos < bytes.size()) {
     if (seg_count_ == kSegments) return;  // the FTDI's buffer is full: bytes are dropped, as on hardware
@@ -52,7 +94,6 @@ void FalconTwin::queue(std::span<const std::uint8_t> bytes) {
 
 IoResult FalconTwin::control(std::uint8_t request_type, std::uint8_t request, std::uint16_t value,
                              std::uint16_t index, std::span<std::uint8_t>, std::int64_t) noexcept {
-  std::lock_guard lock(mu_);
   if (const IoStatus g = gate(); g != IoStatus::ok) return {g, 0};
   if (request_type != ftdi::kRequestTypeOut) return {IoStatus::stall, 0};  // the FTDI stalls unknown requests
   advance_to(clock_.now_ns());
@@ -89,6 +130,7 @@ IoResult FalconTwin::control(std::uint8_t request_type, std::uint8_t request, st
     case ftdi::kSetLatencyTimer: break;
     default: return {IoStatus::stall, 0};
   }
+  publish();
   return {IoStatus::ok, 0};
 }
 
@@ -144,22 +186,23 @@ void FalconTwin::on_command(const Command& c) {
   }
   r.homed_mask = homed_mask_;
   Frame f = encode_reply(r);
-  if (garbage_frames_ > 0) {
-    --garbage_frames_;
+  // One attempt to take a garbage frame: a test thread switching the count at the same moment
+  // leaves this reply clean (no retry loop).
+  int garbage = garbage_frames_.load(std::memory_order_relaxed);
+  if (garbage > 0 && garbage_frames_.compare_exchange_strong(garbage, garbage - 1, std::memory_order_relaxed)) {
     for (auto& b : f) {
       rng_ = rng_ * 1103515245u + 12345u;
       b = static_cast<std::uint8_t>(rng_ >> 16);
     }
-    if ((garbage_frames_ & 1) == 0) f[0] = '<';  // half of them look like the start of a frame
+    if (((garbage - 1) & 1) == 0) f[0] = '<';  // half of them look like the start of a frame
   }
   queue(f);
 }
 
 IoResult FalconTwin::bulk_write(std::uint8_t endpoint, std::span<const std::uint8_t> data, std::int64_t) noexcept {
-  std::lock_guard lock(mu_);
   if (const IoStatus g = gate(); g != IoStatus::ok) return {g, 0};
   if (endpoint != kEndpointOut) return {IoStatus::error, 0};
-  if (stalled_) return {IoStatus::stall, 0};
+  if (stalled_.load(std::memory_order_acquire)) return {IoStatus::stall, 0};
   advance_to(clock_.now_ns());
   if (mode_ == Mode::running) {
     commands_.push(data, [&](const Frame& f) {
@@ -169,14 +212,14 @@ IoResult FalconTwin::bulk_write(std::uint8_t endpoint, std::span<const std::uint
   } else if (mode_ != Mode::off) {
     on_boot_bytes(data);
   }
+  publish();
   return {IoStatus::ok, data.size()};
 }
 
 IoResult FalconTwin::bulk_read(std::uint8_t endpoint, std::span<std::uint8_t> data, std::int64_t) noexcept {
-  std::lock_guard lock(mu_);
   if (const IoStatus g = gate(); g != IoStatus::ok) return {g, 0};
   if (endpoint != kEndpointIn) return {IoStatus::error, 0};
-  if (stalled_) return {IoStatus::stall, 0};
+  if (stalled_.load(std::memory_order_acquire)) return {IoStatus::stall, 0};
   if (data.size() < kFtdiStatusBytes) return {IoStatus::overflow, 0};
   advance_to(clock_.now_ns());
   // One FTDI packet: 2 modem-status bytes, then whatever data is ready (at most 62 bytes).
@@ -184,7 +227,7 @@ IoResult FalconTwin::bulk_read(std::uint8_t endpoint, std::span<std::uint8_t> da
   data[1] = ftdi::kModemStatus1;
   std::size_t n = kFtdiStatusBytes;
   std::size_t cap = std::min(data.size(), kUsbPacketBytes);
-  if (short_reads_) cap = std::min<std::size_t>(cap, kFtdiStatusBytes + 5);
+  if (short_reads_.load(std::memory_order_relaxed)) cap = std::min<std::size_t>(cap, kFtdiStatusBytes + 5);
   const std::int64_t now = clock_.now_ns();
   std::int64_t t_ready = -1;
   while (n < cap && seg_count_ > 0) {
@@ -202,92 +245,57 @@ IoResult FalconTwin::bulk_read(std::uint8_t endpoint, std::span<std::uint8_t> da
       seg_offset_ = 0;
     }
   }
+  publish();
   return {IoStatus::ok, n, t_ready};
 }
 
 IoStatus FalconTwin::reopen() noexcept {
-  std::lock_guard lock(mu_);
-  if (!plugged_) return IoStatus::disconnected;
-  if (denied_) return IoStatus::access;
-  opened_ = true;
+  apply_bus_events();
+  if (!plugged_.load(std::memory_order_acquire)) return IoStatus::disconnected;
+  if (denied_.load(std::memory_order_acquire)) return IoStatus::access;
+  opened_.store(true, std::memory_order_release);
+  publish();
   return IoStatus::ok;
 }
 
 void FalconTwin::unplug() {
-  std::lock_guard lock(mu_);
-  plugged_ = false;
-  opened_ = false;
-  mode_ = Mode::off;
-  seg_count_ = 0;
-  seg_offset_ = 0;
-  command_ = Command{};
+  plugged_.store(false, std::memory_order_release);
+  opened_.store(false, std::memory_order_release);
+  unplugs_.fetch_add(1, std::memory_order_acq_rel);  // the state is lost at the next transfer
 }
 
 void FalconTwin::replug() {
-  std::lock_guard lock(mu_);
-  if (plugged_) return;
-  plugged_ = true;
-  mode_ = Mode::boot;  // powered again: the boot loader waits for firmware
-  boot_fill_ = 0;
-  dtr_ = false;
-  baud_ = 9600;
-  homed_mask_ = opts_.start_homed ? 0x7 : 0;
+  if (plugged_.exchange(true, std::memory_order_acq_rel)) return;
+  replugs_.fetch_add(1, std::memory_order_acq_rel);
 }
 
-void FalconTwin::set_stall(bool s) {
-  std::lock_guard lock(mu_);
-  stalled_ = s;
-}
-void FalconTwin::inject_garbage(int n) {
-  std::lock_guard lock(mu_);
-  garbage_frames_ = std::max(0, n);
-}
-void FalconTwin::set_short_reads(bool on) {
-  std::lock_guard lock(mu_);
-  short_reads_ = on;
-}
+void FalconTwin::set_stall(bool s) { stalled_.store(s, std::memory_order_release); }
+void FalconTwin::inject_garbage(int n) { garbage_frames_.store(std::max(0, n), std::memory_order_relaxed); }
+void FalconTwin::set_short_reads(bool on) { short_reads_.store(on, std::memory_order_relaxed); }
 void FalconTwin::set_permission_denied(bool d) {
-  std::lock_guard lock(mu_);
-  denied_ = d;
-  if (!d) return;
-  opened_ = false;  // as if the device node had been opened without the right to
+  denied_.store(d, std::memory_order_release);
+  if (d) opened_.store(false, std::memory_order_release);  // as if the node had been opened without the right to
 }
 void FalconTwin::set_added_latency_ns(std::int64_t latency_ns) {
-  std::lock_guard lock(mu_);
-  opts_.added_latency_ns = std::max<std::int64_t>(0, latency_ns);
+  added_latency_ns_.store(std::max<std::int64_t>(0, latency_ns), std::memory_order_relaxed);
 }
-void FalconTwin::set_hand_target(std::function<Vec3(double)> target) {
-  std::lock_guard lock(mu_);
-  opts_.hand_target_m = std::move(target);
-}
+void FalconTwin::set_hand_target(std::function<Vec3(double)> target) { opts_.hand_target_m = std::move(target); }
 
-Vec3 FalconTwin::true_position_m() const {
-  std::lock_guard lock(mu_);
-  return p_;
-}
-Vec3 FalconTwin::true_velocity_m_per_s() const {
-  std::lock_guard lock(mu_);
-  return v_;
-}
+Vec3 FalconTwin::true_position_m() const { return observed().position_m; }
+Vec3 FalconTwin::true_velocity_m_per_s() const { return observed().velocity_m_per_s; }
 Vec3 FalconTwin::motor_force_n() const {
-  std::lock_guard lock(mu_);
-  return motor_force_;
+  const auto& o = observed();
+  return o.unplugs == unplugs_.load(std::memory_order_acquire) ? o.motor_force_n : Vec3{};  // unpowered: no force
 }
 Command FalconTwin::last_command() const {
-  std::lock_guard lock(mu_);
-  return command_;
+  const auto& o = observed();
+  return o.unplugs == unplugs_.load(std::memory_order_acquire) ? o.command : Command{};
 }
-std::uint64_t FalconTwin::commands_received() const {
-  std::lock_guard lock(mu_);
-  return commands_received_;
-}
-int FalconTwin::firmware_loads_started() const {
-  std::lock_guard lock(mu_);
-  return loads_started_;
-}
+std::uint64_t FalconTwin::commands_received() const { return observed().commands_received; }
+int FalconTwin::firmware_loads_started() const { return observed().firmware_loads_started; }
 bool FalconTwin::running() const {
-  std::lock_guard lock(mu_);
-  return mode_ == Mode::running;
+  const auto& o = observed();
+  return o.running && o.unplugs == unplugs_.load(std::memory_order_acquire) && plugged_.load(std::memory_order_acquire);
 }
 
 void FalconTwin::advance_to(std::int64_t t_ns) {

@@ -323,5 +323,50 @@ TEST(FalconTwinThreads, HapticThreadKeepsTickingWhileASupervisorReconnects) {
   EXPECT_EQ(dev.state(), DeviceState::ok);
 }
 
+// The twin's transfers take no lock: a test thread flips every fault switch and reads the
+// published observation while the haptic thread streams (TSan checks this in CI). When the faults
+// are cleared the driver tracks the hand again.
+TEST(FalconTwinThreads, FaultSwitchesFlipWhileTheHapticThreadStreams) {
+  ManualClock clock(1'000'000'000);
+  auto t = std::make_unique<FalconTwin>(clock, hand_at({0.01, 0.0, 0.0}));
+  FalconTwin* twin = t.get();
+  FalconOptions fo;
+  fo.firmware = sim::synthetic_falcon_firmware();
+  auto opened = FalconDevice::open(std::move(t), clock, fo);
+  ASSERT_TRUE(opened.ok()) << opened.error().message;
+  FalconDevice& dev = *opened.value();
+  std::atomic<bool> stop{false}, faults_done{false};
+  std::atomic<std::uint64_t> good_after{0};
+  std::thread haptic([&] {
+    DeviceSample s;
+    while (!stop.load()) {
+      if (dev.read(s) && faults_done.load()) ++good_after;
+      dev.write_force({0.1, 0, 0});
+      clock.advance_ns(1'000'000);
+      std::this_thread::yield();
+    }
+  });
+  std::uint64_t seen_commands = 0;
+  for (int i = 0; i < 300; ++i) {
+    twin->inject_garbage(i % 3);
+    twin->set_short_reads(i % 2 == 0);
+    twin->set_added_latency_ns((i % 4) * 500'000);
+    seen_commands = std::max(seen_commands, twin->commands_received());
+    (void)twin->true_position_m();
+    (void)twin->motor_force_n();
+    std::this_thread::yield();
+  }
+  twin->set_short_reads(false);
+  twin->set_added_latency_ns(0);
+  twin->inject_garbage(0);
+  faults_done = true;
+  while (good_after.load() < 50) std::this_thread::yield();
+  stop = true;
+  haptic.join();
+  EXPECT_GT(seen_commands, 0u) << "the observation was published while streaming";
+  EXPECT_EQ(dev.state(), DeviceState::ok);
+  EXPECT_LT(norm(twin->true_position_m() - Vec3{0.01 + 0.1 / 300.0, 0.0, 0.0}), 2e-3);
+}
+
 }  // namespace
 }  // namespace tactus

@@ -6,17 +6,23 @@
 // In simulated-device mode there is no real firmware: the twin's boot loader accepts any bytes,
 // so callers may pass a synthetic image (e.g. sim::synthetic_falcon_firmware()).
 //
-// Every transfer first advances the dynamics to clock.now(). Methods lock an internal mutex, so
-// fault switches may be flipped from a test thread while a haptic thread talks to the twin.
+// Every transfer first advances the dynamics to clock.now().
+//
+// Threading, as for a real device: one thread at a time drives the transport (the haptic thread;
+// a supervisor during reconnect, handed over by the driver's state). Transfers take no lock: the
+// fault switches are atomics that a test thread may flip at any time (a power loss is applied by
+// the next transfer), and what the twin shows of itself is published through a triple buffer after
+// every transfer, for one observer thread at a time.
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <functional>
-#include <mutex>
 #include <vector>
 
 #include "tactus/core/clock.hpp"
+#include "tactus/core/triple_buffer.hpp"
 #include "tactus/core/vec.hpp"
 #include "tactus/drivers/falcon_kinematics.hpp"
 #include "tactus/drivers/falcon_protocol.hpp"
@@ -41,6 +47,16 @@ struct FalconTwinOptions {
   std::array<std::int16_t, 3> unhomed_offset_counts{97, -53, 31};  // encoder error until homed
   drivers::falcon::Geometry geometry{};
   std::int64_t physics_step_ns = 100'000;  // 10 kHz integration
+};
+
+/// What the twin shows of itself after its latest transfer.
+struct FalconTwinObservation {
+  Vec3 position_m{}, velocity_m_per_s{}, motor_force_n{};
+  drivers::falcon::Command command{};
+  std::uint64_t commands_received = 0;
+  int firmware_loads_started = 0;
+  bool running = false;
+  std::uint32_t unplugs = 0;  // power losses applied when this was published
 };
 
 /// Any bytes will do for the twin's boot loader; this is a deterministic 1 KiB image.
@@ -70,9 +86,14 @@ class FalconTwin final : public drivers::UsbTransport {
   void set_short_reads(bool on);     // each bulk read returns at most a few data bytes
   void set_permission_denied(bool denied);  // transfers and reopen() fail with `access` until cleared
   void set_added_latency_ns(std::int64_t latency_ns);
+  /// Only while no transfer is in progress (before the driver opens the twin, or after it stopped).
   void set_hand_target(std::function<Vec3(double t_s)> target);
 
-  // Observation, for tests
+  /// The true grip position at the latest transfer, for the thread driving the transport (the
+  /// haptic thread records it with each tick as ground truth): no copy through the triple buffer.
+  [[nodiscard]] Vec3 transport_thread_position_m() const noexcept { return p_; }
+
+  // Observation (one observer thread at a time): as published after the latest transfer.
   [[nodiscard]] Vec3 true_position_m() const;
   [[nodiscard]] Vec3 true_velocity_m_per_s() const;
   [[nodiscard]] Vec3 motor_force_n() const;  // the Cartesian force the motors render now
@@ -93,15 +114,21 @@ class FalconTwin final : public drivers::UsbTransport {
   void step(double dt_s);
   void on_boot_bytes(std::span<const std::uint8_t> bytes);
   void on_command(const drivers::falcon::Command& c);
-  [[nodiscard]] drivers::IoStatus gate() const;
+  [[nodiscard]] drivers::IoStatus gate() noexcept;
+  void apply_bus_events() noexcept;
+  void publish() noexcept;
+  [[nodiscard]] const FalconTwinObservation& observed() const;
 
   Clock& clock_;
   FalconTwinOptions opts_;
   drivers::falcon::Kinematics kin_;
-  mutable std::mutex mu_;
-  // bus and faults
-  bool plugged_ = true, opened_ = true, stalled_ = false, denied_ = false, short_reads_ = false;
-  int garbage_frames_ = 0;
+  // bus and faults: switched from any thread
+  std::atomic<bool> plugged_{true}, opened_{true}, stalled_{false}, denied_{false}, short_reads_{false};
+  std::atomic<int> garbage_frames_{0};
+  std::atomic<std::int64_t> added_latency_ns_{0};
+  std::atomic<std::uint32_t> unplugs_{0}, replugs_{0};  // power events, applied by the next transfer
+  // everything below: the thread driving the transport only
+  std::uint32_t unplugs_seen_ = 0, replugs_seen_ = 0;
   std::uint32_t rng_ = 0x12345678u;
   // FTDI state
   int baud_ = 9600;
@@ -126,6 +153,7 @@ class FalconTwin final : public drivers::UsbTransport {
   std::int64_t t_ns_ = 0;
   Vec3 p_{}, v_{};
   Vec3 motor_force_{};
+  mutable TripleBuffer<FalconTwinObservation> observed_;
 };
 
 }  // namespace tactus::sim

@@ -35,7 +35,7 @@ void add_session_flags(CLI::App& sub, SessionFlags& f, double default_duration_s
   sub.add_option("--shading", f.shading, "wireframe, flat, gouraud or phong (overrides the scene)")
       ->check(CLI::IsMember({"wireframe", "flat", "gouraud", "phong"}));
   sub.add_option("--haptic-hz", f.haptic_hz, "Haptic loop rate")->check(CLI::Range(100.0, 20000.0));
-  sub.add_option("--render-hz", f.render_hz, "Render rate when headless (a window follows vsync)")
+  sub.add_option("--render-hz", f.render_hz, "Render rate (a window follows vsync, capped at this rate)")
       ->check(CLI::Range(1.0, 500.0));
   sub.add_option("--spin-us", f.spin_us, "Busy-wait this many µs before each haptic deadline")
       ->check(CLI::Range(0.0, 500.0));

@@ -126,6 +126,7 @@ void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, Tr
   constexpr int kScaleSteps = 16;
   std::array<std::optional<render::RenderTarget>, kScaleSteps> reduced;  // per resolution step, made on first use
   std::uint64_t holding_frames = 0;
+  std::int64_t last_start = -1;
   res.adaptive.enabled = opt.adaptive;
   while (!shared.stop.load(std::memory_order_acquire)) {
     if (opt.render_stall_ms > 0 && !stalled_once &&
@@ -134,6 +135,10 @@ void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, Tr
       clock.sleep_until_ns(clock.now_ns() + static_cast<std::int64_t>(opt.render_stall_ms * 1e6));
     }
     if (window) {
+      // Vsync paces a window; where the swap does not wait (no vsync, a virtual display) the loop
+      // is capped at render_hz instead of spinning: a frame never starts sooner than 0.9 periods
+      // after the previous one.
+      if (last_start >= 0 && clock.now_ns() - last_start < period_ns * 9 / 10) clock.sleep_until_ns(last_start + period_ns);
       window->poll_events();
       if (window->should_close()) {
         shared.window_closed.store(true, std::memory_order_release);
@@ -147,6 +152,7 @@ void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, Tr
       res.dropped += static_cast<std::uint64_t>(skipped);
     }
     const std::int64_t t0 = clock.now_ns();
+    last_start = t0;
     const Snapshot& snap = from_haptics.read();
     const int out_w = window ? window->width() : opt.width;
     const int out_h = window ? window->height() : opt.height;

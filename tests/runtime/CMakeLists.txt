@@ -11,3 +11,9 @@ tactus_add_test(NAME cli_tests SOURCES cli_test.cpp LIBS tactus::core nlohmann_j
                 LABELS gl)
 target_compile_definitions(cli_tests PRIVATE TACTUS_EXE="$<TARGET_FILE:tactus>" TACTUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_tests tactus)
+
+# `tactus run --window` on a private Xvfb display (label window); skips only without Xvfb.
+tactus_add_test(NAME run_window_tests SOURCES run_window_test.cpp LIBS nlohmann_json::nlohmann_json PkgConfig::STB
+                LABELS window)
+target_compile_definitions(run_window_tests PRIVATE TACTUS_EXE="$<TARGET_FILE:tactus>")
+add_dependencies(run_window_tests tactus)

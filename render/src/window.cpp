@@ -16,20 +16,17 @@ namespace tactus::render {
 
 namespace {
 
-// glfwInit/glfwTerminate are process-wide: count the windows that need them.
+// GLFW is initialised once, on first use, and kept for the process (like the EGL display in
+// headless.cpp): glfwTerminate closes the X connection, and with it Mesa's GLX unloads its driver,
+// leaving the driver's allocations unreachable (LeakSanitizer reports them) and making the next
+// window pay for loading it again. Every window is still destroyed with its owner.
 std::mutex g_glfw_mutex;
-int g_glfw_users = 0;
+bool g_glfw_ready = false;
 
 bool glfw_acquire() {
   std::lock_guard lock(g_glfw_mutex);
-  if (g_glfw_users == 0 && glfwInit() != GLFW_TRUE) return false;
-  ++g_glfw_users;
-  return true;
-}
-
-void glfw_release() {
-  std::lock_guard lock(g_glfw_mutex);
-  if (g_glfw_users > 0 && --g_glfw_users == 0) glfwTerminate();
+  if (!g_glfw_ready) g_glfw_ready = glfwInit() == GLFW_TRUE;
+  return g_glfw_ready;
 }
 
 }  // namespace
@@ -50,7 +47,6 @@ struct Window::Impl {
     if (window != nullptr) {
       if (glfwGetCurrentContext() == window) glfwMakeContextCurrent(nullptr);
       glfwDestroyWindow(window);
-      glfw_release();
     }
   }
 
@@ -141,9 +137,7 @@ bool Window::display_available() {
   const char* x = std::getenv("DISPLAY");
   const char* wl = std::getenv("WAYLAND_DISPLAY");
   if ((x == nullptr || *x == '\0') && (wl == nullptr || *wl == '\0')) return false;
-  if (!glfw_acquire()) return false;
-  glfw_release();
-  return true;
+  return glfw_acquire();
 }
 
 Window::Window(std::unique_ptr<Impl> impl) noexcept : impl_(std::move(impl)) {}
@@ -168,7 +162,6 @@ Result<Window> Window::create(int width, int height, const std::string& title, b
   if (w == nullptr) {
     const char* desc = nullptr;
     glfwGetError(&desc);
-    glfw_release();
     return Error{std::string("window: cannot create an OpenGL 3.3 core window (") +
                  (desc != nullptr ? desc : "unknown reason") + ")"};
   }

@@ -412,13 +412,18 @@ TEST_F(WindowTest, InputFromTheXServerReachesTheCamera) {
   EXPECT_EQ(cam.position, p) << "the release reached the window: W is not held";
 }
 
-TEST_F(WindowTest, ReleasesEveryWindowAndGlfwItself) {
+TEST_F(WindowTest, EveryWindowIsGoneWhenItsOwnerIs) {
+  const int before_glfw = x11::top_level_windows();
+  ASSERT_GE(before_glfw, 0);
+  { Window first = open(64, 64); }
+  // GLFW stays initialised for the process (see docs/render.md): at most its one hidden helper
+  // window remains once the first window is gone.
   const int base = x11::top_level_windows();
-  ASSERT_GE(base, 0);
+  EXPECT_LE(base - before_glfw, 1);
   {
     Window a = open(64, 64);
     const int with_one = x11::top_level_windows();
-    EXPECT_GT(with_one, base);
+    EXPECT_EQ(with_one, base + 1);
     {
       Window b = open(64, 64);
       EXPECT_EQ(x11::top_level_windows(), with_one + 1);
@@ -432,10 +437,11 @@ TEST_F(WindowTest, ReleasesEveryWindowAndGlfwItself) {
     a = std::move(c);  // the window `a` held is destroyed now
     EXPECT_EQ(x11::top_level_windows(), with_one);
   }
-  EXPECT_EQ(x11::top_level_windows(), base) << "GLFW's own helper window stays behind: glfwTerminate did not run";
-  // GLFW starts again for the next window.
+  EXPECT_EQ(x11::top_level_windows(), base) << "a window outlived its owner";
+  // A window opened afterwards works as the first did.
   Window again = open(64, 64);
   EXPECT_EQ(again.width(), 64);
+  EXPECT_FALSE(again.should_close());
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
 // tactus bench render: LOD level × shading model × resolution → ms per frame (median, p99) and the
-// image error against the full-detail Phong image (max error in 1/255, PSNR); the renderer's
+// image error against the full-detail Phong CPU reference (max error in 1/255, PSNR); the renderer's
 // overhead against a bare draw of the same mesh with the same shader; and the adaptive controller
 // holding a frame rate on the demo scene.
 #include <CLI/CLI.hpp>
@@ -20,6 +20,7 @@
 #include "tactus/render/bench_scenes.hpp"
 #include "tactus/render/context.hpp"
 #include "tactus/render/image.hpp"
+#include "tactus/render/reference.hpp"
 #include "tactus/render/renderer.hpp"
 #include "tactus/render/stereo.hpp"
 #include "tactus/render/target.hpp"
@@ -41,6 +42,7 @@ struct BenchFlags {
   int adaptive_frames = 120;
   double target_hz = 60.0;
   std::string json;
+  std::string error_against = "cpu";  // cpu: the double-precision CPU reference; gl: GL full-detail Phong
 };
 
 std::vector<std::string> split(const std::string& s) {
@@ -98,6 +100,7 @@ int run_bench(const BenchFlags& f) {
   nlohmann::json j;
   j["renderer"] = ctx->description();
   j["frames"] = f.frames;
+  j["error_against"] = f.stereo ? std::string("gl") : f.error_against;
   j["stereo"] = f.stereo;
   j["rows"] = nlohmann::json::array();
   j["overhead"] = nlohmann::json::array();
@@ -120,11 +123,17 @@ int run_bench(const BenchFlags& f) {
         if (f.stereo) render::draw_stereo_side_by_side(*renderer, scene.camera, f.ipd_m, w, h);
         else renderer->draw(scene.camera, w, h);
       };
-      // The full-detail Phong image every row is compared against.
-      renderer->set_shading(Shading::phong);
-      renderer->force_lod_level(0);
-      draw();
-      const render::Image full = render::read_framebuffer(w, h);
+      // The full-detail Phong image every row is compared against: the CPU reference (double
+      // precision, tiled ray casting) or GL's own full-detail Phong frame. Stereo has no reference.
+      render::Image full;
+      if (f.error_against == "cpu" && !f.stereo) {
+        full = render::reference::render(scene, scene.camera, w, h, {.shading = Shading::phong}).image;
+      } else {
+        renderer->set_shading(Shading::phong);
+        renderer->force_lod_level(0);
+        draw();
+        full = render::read_framebuffer(w, h);
+      }
       auto row = [&](const std::string& level_name, int level, Shading sh) {
         renderer->set_shading(sh);
         renderer->force_lod_level(level);
@@ -248,6 +257,9 @@ void add_bench_render_command(CLI::App& bench, int& exit_code) {
       ->check(CLI::Range(0, 100000));
   sub->add_option("--target-hz", f->target_hz, "Frame rate the adaptive run holds")->check(CLI::Range(1.0, 1000.0));
   sub->add_option("--json", f->json, "Write the table as JSON");
+  sub->add_option("--error-against", f->error_against,
+                  "Image error against the CPU reference (cpu) or GL's full-detail Phong frame (gl); stereo: gl")
+      ->check(CLI::IsMember({"cpu", "gl"}));
   sub->callback([f, &exit_code] { exit_code = run_bench(*f); });
 }
 

@@ -7,6 +7,12 @@ tactus_add_test(NAME tactus_drivers_tests
 # Some codec tests check the private conversions to kernel structs.
 target_include_directories(tactus_drivers_tests PRIVATE ${PROJECT_SOURCE_DIR}/drivers/src ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
+# Fuzz runners of drivers/fuzz: 2·10^5 mutated inputs each (well under a second in a release build).
+foreach(t falcon opengloves evdev)
+  add_test(NAME fuzz.${t} COMMAND tactus_fuzz_${t}_runner --runs 200000)
+  set_tests_properties(fuzz.${t} PROPERTIES LABELS "drivers;fuzz" TIMEOUT 120)
+endforeach()
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/hid/CMakeLists.txt)
   add_subdirectory(hid)
 endif()

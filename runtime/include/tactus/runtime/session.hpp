@@ -118,7 +118,8 @@ struct SessionDevices {
   /// Called just before the haptic loop starts (starts a simulated device's script).
   std::function<void()> on_start;
   /// A simulated device's ground-truth position (device frame), recorded with each tick so that
-  /// `tactus latency` can measure the transport delay; empty for real devices.
+  /// `tactus latency` can measure the transport delay; empty for real devices. Called on the haptic
+  /// thread only while the device is neither lost nor failed (the haptic thread owns its transport).
   std::function<Vec3()> truth;
 };
 

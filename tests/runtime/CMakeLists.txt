@@ -13,7 +13,8 @@ target_compile_definitions(cli_tests PRIVATE TACTUS_EXE="$<TARGET_FILE:tactus>" 
 add_dependencies(cli_tests tactus)
 
 # `tactus run --window` on a private Xvfb display (label window); skips only without Xvfb.
-tactus_add_test(NAME run_window_tests SOURCES run_window_test.cpp LIBS nlohmann_json::nlohmann_json PkgConfig::STB
-                LABELS window)
+pkg_check_modules(X11 REQUIRED IMPORTED_TARGET x11)
+tactus_add_test(NAME run_window_tests SOURCES run_window_test.cpp
+                LIBS nlohmann_json::nlohmann_json PkgConfig::STB PkgConfig::X11 LABELS window)
 target_compile_definitions(run_window_tests PRIVATE TACTUS_EXE="$<TARGET_FILE:tactus>")
 add_dependencies(run_window_tests tactus)

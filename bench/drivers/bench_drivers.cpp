@@ -10,6 +10,7 @@
 #include "tactus/drivers/falcon.hpp"
 #include "tactus/drivers/falcon_kinematics.hpp"
 #include "tactus/drivers/falcon_protocol.hpp"
+#include "tactus/drivers/finger_force_limiter.hpp"
 #include "tactus/drivers/opengloves_protocol.hpp"
 #include "tactus/sim/falcon_twin.hpp"
 
@@ -130,6 +131,21 @@ void BM_OpenGlovesEncodeForce(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_OpenGlovesEncodeForce);
+
+// One limiter step on a ramping, oscillating command (the glove I/O thread's work per poll).
+void BM_FingerForceLimiterStep(benchmark::State& state) {
+  opengloves::FingerForceLimiter lim;
+  std::int64_t t = 0;
+  std::uint16_t level = 0;
+  AllocCounter c{state};
+  for (auto _ : state) {
+    t += 1'000'000;
+    level = static_cast<std::uint16_t>((level + 37) % 1001);
+    const opengloves::ForceCommand target{level, 1000, 0, 500, level};
+    benchmark::DoNotOptimize(lim.step(target, t, true, t));
+  }
+}
+BENCHMARK(BM_FingerForceLimiterStep);
 
 void BM_EvdevAccumulateFrame(benchmark::State& state) {
   EvdevCaps caps;

@@ -188,7 +188,7 @@ TEST(EvdevUinput, RealKernelPathReadsTheStickAndUploadsForces) {
   DeviceSample s;
   bool got = false;
   for (int i = 0; i < 200 && !got; ++i) {
-    got = dev.value()->read(s) && s.position_m.x > 0.0;
+    got = dev.value()->read(s) && s.position_m.x > 0.01;  // the centre (0) normalises to just above 0
     if (!got) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   ASSERT_TRUE(got) << "no stick event came through the kernel node";

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <atomic>
 #include <memory>
+#include <chrono>
 #include <thread>
 
 #include "tactus/drivers/falcon.hpp"
@@ -306,7 +307,12 @@ TEST(FalconTwinThreads, HapticThreadKeepsTickingWhileASupervisorReconnects) {
       }
       dev.write_force({0.2, 0, 0});
       clock.advance_ns(1'000'000);
-      std::this_thread::yield();
+      // While the supervisor sets the device up again, the manual clock runs at about real time
+      // (as the haptic loop's would): otherwise its setup timeouts expire whenever the supervisor
+      // thread is descheduled for a moment.
+      const DeviceState st = dev.state();
+      if (st == DeviceState::lost || st == DeviceState::error) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      else std::this_thread::yield();
     }
   });
   while (good.load() < 20) std::this_thread::yield();
@@ -343,7 +349,12 @@ TEST(FalconTwinThreads, FaultSwitchesFlipWhileTheHapticThreadStreams) {
       if (dev.read(s) && faults_done.load()) ++good_after;
       dev.write_force({0.1, 0, 0});
       clock.advance_ns(1'000'000);
-      std::this_thread::yield();
+      // While the supervisor sets the device up again, the manual clock runs at about real time
+      // (as the haptic loop's would): otherwise its setup timeouts expire whenever the supervisor
+      // thread is descheduled for a moment.
+      const DeviceState st = dev.state();
+      if (st == DeviceState::lost || st == DeviceState::error) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      else std::this_thread::yield();
     }
   });
   std::uint64_t seen_commands = 0;

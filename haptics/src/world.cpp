@@ -137,6 +137,24 @@ Vec3 project_onto_planes(const Vec3& q, const Constraint* cs, int nc, const Vec3
   return q + cs[0].n * ((r1 - c * r2) / det) + cs[1].n * ((r2 - c * r1) / det);
 }
 
+/// God-object friction: where the proxy at p (resting on `act`, frictionless goal g) goes, given
+/// the anchor it started from: it stays at the anchor inside the static cone, otherwise it slides
+/// to the edge of the dynamic cone behind the device.
+Vec3 friction_target(const Vec3& p, const Vec3& g, const Vec3& from, const Constraint* act, int na,
+                     const HapticMaterial& mat, bool& stuck) noexcept {
+  const double depth = norm(p - g);
+  const Vec3 anchor = project_onto_planes(from, act, na, p);
+  const Vec3 off = anchor - p;
+  const double off_len = norm(off);
+  stuck = false;
+  if (off_len <= mat.static_friction * depth) {
+    stuck = true;
+    return anchor;
+  }
+  if (off_len > 0.0) return p + off * (std::min(mat.dynamic_friction * depth, off_len) / off_len);
+  return p;
+}
+
 std::string fmt_vec(const Vec3& v) {
   std::ostringstream os;
   os << "(" << v.x << ", " << v.y << ", " << v.z << ")";
@@ -273,8 +291,59 @@ struct HapticWorld::Impl {
     }
     Vec3 first_touch = p;
     bool touched = false;
+    const double contact_tol = 4.0 * skin_m + 1e-12;
+    int na = 0;
+    Constraint act[3];
+    const HapticMaterial* main_mat = nullptr;
+    int main = 0;
     int it = 0;
-    for (; it < opts.max_iterations; ++it) {
+    // Friction prediction: with no new contact on the way, the tick below ends at the friction
+    // target computed from the frictionless goal on the planes the proxy already rests on. Work
+    // that target out first and sweep only the proxy's actual motion to it; when that motion is
+    // free, this is the result of sweeping to the goal and back whenever those sweeps are free
+    // too, at the cost of one short sweep. Anything in the way: the full procedure below.
+    bool predicted = false;
+    if (opts.friction && opts.friction_predict && in_contact && nc > 0) {
+      Vec3 goal;
+      unsigned active = 0;
+      if (project(g, cs, nc, goal, active) && norm(goal - p) > 1e-15) {
+        Constraint pcs[kMaxConstraints];
+        int pnc = 0;
+        for (int i = 0; i < nc; ++i) {
+          if (active & (1u << i)) pcs[pnc++] = cs[i];
+        }
+        int pna = 0;
+        Constraint pact[3];
+        for (int i = 0; i < pnc && pna < 3; ++i) {
+          if (dot(pcs[i].n, goal) - pcs[i].b <= contact_tol) pact[pna++] = pcs[i];
+        }
+        if (pna > 0) {
+          const Vec3 fdir = normalized(goal - g);
+          int pm = 0;
+          for (int i = 1; i < pna; ++i) {
+            if (dot(pact[i].n, fdir) > dot(pact[pm].n, fdir)) pm = i;
+          }
+          const HapticMaterial& mat = info[static_cast<std::size_t>(pact[pm].object)].material;
+          if (mat.static_friction > 0.0 || mat.dynamic_friction > 0.0) {
+            bool stuck = false;
+            const Vec3 target = friction_target(goal, g, start, pact, pna, mat, stuck);
+            Hit h;
+            if (is_finite(target) && (norm(target - p) == 0.0 || !sweep_all(objs, p, target - p, h))) {
+              p = target;
+              nc = pnc;
+              for (int i = 0; i < nc; ++i) cs[i] = pcs[i];
+              na = pna;
+              for (int i = 0; i < na; ++i) act[i] = pact[i];
+              main = pm;
+              main_mat = &mat;
+              out.stuck = stuck;
+              predicted = true;
+            }
+          }
+        }
+      }
+    }
+    for (; !predicted && it < opts.max_iterations; ++it) {
       Vec3 target;
       unsigned active = 0;
       if (!project(g, cs, nc, target, active)) break;
@@ -300,36 +369,29 @@ struct HapticWorld::Impl {
     }
     out.iterations = static_cast<std::uint32_t>(std::min(it + 1, opts.max_iterations));
 
-    // Constraints the final proxy rests on.
-    const double contact_tol = 4.0 * skin_m + 1e-12;
-    int na = 0;
-    Constraint act[3];
-    for (int i = 0; i < nc && na < 3; ++i) {
-      if (dot(cs[i].n, p) - cs[i].b <= contact_tol) act[na++] = cs[i];
+    if (!predicted) {
+      // Constraints the final proxy rests on.
+      for (int i = 0; i < nc && na < 3; ++i) {
+        if (dot(cs[i].n, p) - cs[i].b <= contact_tol) act[na++] = cs[i];
+      }
     }
     Vec3 force;
     if (na > 0) {
-      // The main contact: the constraint most aligned with the (frictionless) force.
-      const Vec3 fdir = normalized(p - g);
-      int main = 0;
-      for (int i = 1; i < na; ++i) {
-        if (dot(act[i].n, fdir) > dot(act[main].n, fdir)) main = i;
+      if (!predicted) {
+        // The main contact: the constraint most aligned with the (frictionless) force.
+        const Vec3 fdir = normalized(p - g);
+        for (int i = 1; i < na; ++i) {
+          if (dot(act[i].n, fdir) > dot(act[main].n, fdir)) main = i;
+        }
+        main_mat = &info[static_cast<std::size_t>(act[main].object)].material;
       }
-      const HapticMaterial& mat = info[static_cast<std::size_t>(act[main].object)].material;
+      const HapticMaterial& mat = *main_mat;
       out.object = act[main].object;
 
-      if (opts.friction && (mat.static_friction > 0.0 || mat.dynamic_friction > 0.0)) {
-        const double depth = norm(p - g);
-        const Vec3 anchor = project_onto_planes(in_contact ? start : first_touch, act, na, p);
-        const Vec3 off = anchor - p;
-        const double off_len = norm(off);
-        Vec3 target = p;
-        if (off_len <= mat.static_friction * depth) {
-          target = anchor;
-          out.stuck = true;
-        } else if (off_len > 0.0) {
-          target = p + off * (std::min(mat.dynamic_friction * depth, off_len) / off_len);
-        }
+      if (!predicted && opts.friction && (mat.static_friction > 0.0 || mat.dynamic_friction > 0.0)) {
+        bool stuck = false;
+        const Vec3 target = friction_target(p, g, in_contact ? start : first_touch, act, na, mat, stuck);
+        out.stuck = stuck;
         if (is_finite(target)) p = move(objs, p, target, nullptr);
       }
 

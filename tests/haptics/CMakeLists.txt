@@ -6,6 +6,7 @@ tactus_add_test(NAME haptics_tests SOURCES
   stability_test.cpp
   replay_test.cpp
   cache_test.cpp
+  friction_predict_test.cpp
   LIBS tactus::haptics)
 
 # Replaces global operator new to count allocations: its own executable.

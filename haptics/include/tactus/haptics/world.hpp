@@ -28,6 +28,14 @@ struct WorldOptions {
   double query_cache_margin_m = 0.002;
   bool rebase_origin = true;    // store each object's geometry relative to its own centre
   bool friction = true;         // Coulomb friction from the materials
+  /// While in contact, decide stick/slip from the frictionless goal on the planes the proxy rests
+  /// on and sweep only the motion the proxy then makes (one short sweep); the sweep to the
+  /// frictionless goal and back runs only when that motion hits something. false: always sweep
+  /// to the frictionless goal first and back to the friction cone (the earlier algorithm). The
+  /// two agree bit for bit on every tick where neither long sweep would touch anything; where
+  /// one would (a facet ahead of a concave crease), the prediction keeps the proxy where it
+  /// is instead of anchoring it on the crease (tests/haptics/friction_predict_test.cpp).
+  bool friction_predict = true;
   bool force_shading = true;    // honour each material's force_shading flag
   int max_iterations = 8;       // sweep/solve rounds per tick (each adds at most one constraint)
   std::optional<double> proxy_radius_m;  // overrides scene.haptics.proxy_radius_m

@@ -301,48 +301,47 @@ struct HapticWorld::Impl {
     // target computed from the frictionless goal on the planes the proxy already rests on. Work
     // that target out first and sweep only the proxy's actual motion to it; when that motion is
     // free, this is the result of sweeping to the goal and back whenever those sweeps are free
-    // too, at the cost of one short sweep. Anything in the way: the full procedure below.
+    // too, at the cost of one short sweep. Tried on the warm-start planes and again on the first
+    // contact this tick finds; anything in the way: the full procedure.
     bool predicted = false;
-    if (opts.friction && opts.friction_predict && in_contact && nc > 0) {
+    const auto try_predict = [&](const Vec3& anchor_from) noexcept {
       Vec3 goal;
       unsigned active = 0;
-      if (project(g, cs, nc, goal, active) && norm(goal - p) > 1e-15) {
-        Constraint pcs[kMaxConstraints];
-        int pnc = 0;
-        for (int i = 0; i < nc; ++i) {
-          if (active & (1u << i)) pcs[pnc++] = cs[i];
-        }
-        int pna = 0;
-        Constraint pact[3];
-        for (int i = 0; i < pnc && pna < 3; ++i) {
-          if (dot(pcs[i].n, goal) - pcs[i].b <= contact_tol) pact[pna++] = pcs[i];
-        }
-        if (pna > 0) {
-          const Vec3 fdir = normalized(goal - g);
-          int pm = 0;
-          for (int i = 1; i < pna; ++i) {
-            if (dot(pact[i].n, fdir) > dot(pact[pm].n, fdir)) pm = i;
-          }
-          const HapticMaterial& mat = info[static_cast<std::size_t>(pact[pm].object)].material;
-          if (mat.static_friction > 0.0 || mat.dynamic_friction > 0.0) {
-            bool stuck = false;
-            const Vec3 target = friction_target(goal, g, start, pact, pna, mat, stuck);
-            Hit h;
-            if (is_finite(target) && (norm(target - p) == 0.0 || !sweep_all(objs, p, target - p, h))) {
-              p = target;
-              nc = pnc;
-              for (int i = 0; i < nc; ++i) cs[i] = pcs[i];
-              na = pna;
-              for (int i = 0; i < na; ++i) act[i] = pact[i];
-              main = pm;
-              main_mat = &mat;
-              out.stuck = stuck;
-              predicted = true;
-            }
-          }
-        }
+      if (!project(g, cs, nc, goal, active) || !(norm(goal - p) > 1e-15)) return;
+      Constraint pcs[kMaxConstraints];
+      int pnc = 0;
+      for (int i = 0; i < nc; ++i) {
+        if (active & (1u << i)) pcs[pnc++] = cs[i];
       }
-    }
+      int pna = 0;
+      Constraint pact[3];
+      for (int i = 0; i < pnc && pna < 3; ++i) {
+        if (dot(pcs[i].n, goal) - pcs[i].b <= contact_tol) pact[pna++] = pcs[i];
+      }
+      if (pna == 0) return;
+      const Vec3 fdir = normalized(goal - g);
+      int pm = 0;
+      for (int i = 1; i < pna; ++i) {
+        if (dot(pact[i].n, fdir) > dot(pact[pm].n, fdir)) pm = i;
+      }
+      const HapticMaterial& mat = info[static_cast<std::size_t>(pact[pm].object)].material;
+      if (!(mat.static_friction > 0.0 || mat.dynamic_friction > 0.0)) return;
+      bool stuck = false;
+      const Vec3 target = friction_target(goal, g, anchor_from, pact, pna, mat, stuck);
+      Hit h;
+      if (!is_finite(target) || (norm(target - p) > 0.0 && sweep_all(objs, p, target - p, h))) return;
+      p = target;
+      nc = pnc;
+      for (int i = 0; i < nc; ++i) cs[i] = pcs[i];
+      na = pna;
+      for (int i = 0; i < na; ++i) act[i] = pact[i];
+      main = pm;
+      main_mat = &mat;
+      out.stuck = stuck;
+      predicted = true;
+    };
+    const bool predict = opts.friction && opts.friction_predict;
+    if (predict && in_contact && nc > 0) try_predict(start);
     for (; !predicted && it < opts.max_iterations; ++it) {
       Vec3 target;
       unsigned active = 0;
@@ -361,11 +360,16 @@ struct HapticWorld::Impl {
         break;
       }
       p = p + d * std::max(0.0, h.toi - skin_m / len);
+      const bool first_hit = !touched;
       if (!touched) {
         first_touch = p;
         touched = true;
       }
       if (nc < kMaxConstraints) cs[nc++] = {h.normal, dot(h.normal, p), h.object, h.triangle};
+      if (predict && first_hit && it + 1 < opts.max_iterations) {
+        try_predict(in_contact ? start : first_touch);
+        if (predicted) ++it;  // the predicted motion is this tick's next round
+      }
     }
     out.iterations = static_cast<std::uint32_t>(std::min(it + 1, opts.max_iterations));
 

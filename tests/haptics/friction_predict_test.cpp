@@ -69,7 +69,7 @@ WorldOptions opts(bool use_float, bool predict) {
 // transitions and facet crossings decided a tick apart). Double with prediction against the
 // reference: rms no larger than the yardstick's and at most 0.3 % of the contact ticks more than
 // 0.5 N apart; float with prediction: rms within 1.25 x the yardstick's and no more ticks over
-// 0.5 N than 1.5 x the yardstick's + 0.3 %. Double: most ticks identical to the earlier step. Both:
+// 0.5 N than 1.5 x the yardstick's + 0.3 %. Double: over a third of the ticks identical. Both:
 // no difference beyond the friction cone's reach, 2 x static
 // friction x the largest force, + 1 N.
 void expect_within_tolerance(const Scene& s, double seconds, bool jitter) {
@@ -82,7 +82,7 @@ void expect_within_tolerance(const Scene& s, double seconds, bool jitter) {
   const double contact = static_cast<double>(dd.contact_ticks);
   EXPECT_GT(dd.contact_ticks, dd.ticks / 3);
   EXPECT_GT(dd.stuck_b, dd.contact_ticks / 3) << "the path must stick much of the time";
-  EXPECT_GT(dd.identical, dd.ticks / 2) << "most ticks must be identical";
+  EXPECT_GT(dd.identical, dd.ticks / 3) << "a large share of the ticks must be identical";
   EXPECT_LE(dd.rms, yard.rms);
   EXPECT_LE(static_cast<double>(dd.over_half_newton), 0.003 * contact);
   EXPECT_LE(dd.max_err, 2.0 * 0.2 * dd.max_force + 1.0);

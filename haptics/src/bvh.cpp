@@ -593,7 +593,7 @@ bool TriangleBvh<T>::sweep_cached(const V3<T>& p, const V3<T>& d, T radius, Swee
                                   T margin) const noexcept {
   if (nodes_.empty()) return false;
   const T len = length(d);
-  if (!(len * 2 <= margin)) return sweep(p, d, radius, hit);
+  if (!(len * 2 <= margin)) return sweep_long_cached(p, d, len, radius, hit, cache, margin);
   T shift = cache.radius == radius ? length(p - cache.centre) : std::numeric_limits<T>::infinity();
   if (!(shift + len <= cache.margin)) {
     // Centre the new cache on the motion: it serves every later motion within margin of it.
@@ -615,6 +615,38 @@ bool TriangleBvh<T>::sweep_cached(const V3<T>& p, const V3<T>& d, T radius, Swee
     test_one(e.packed, p, d, radius, hit, found, best);
   }
   return found;
+}
+
+template <class T>
+bool TriangleBvh<T>::sweep_long_cached(const V3<T>& p, const V3<T>& d, T len, T radius, SweepHit<T>& hit,
+                                       SweepCache<T>& cache, T margin) const noexcept {
+  // A long motion that touches something close to its start (the proxy dropping onto the next
+  // facet after leaving a convex edge): a triangle outside the cache is farther than radius +
+  // cache.margin from its centre, so it cannot be touched before the motion has covered
+  // cache.margin - |p - centre|; one inside with clearance c not before c - |p - centre|. A hit
+  // among the cached triangles inside that stretch is therefore the full walk's answer;
+  // anything else goes to the full walk.
+  T shift = cache.radius == radius ? length(p - cache.centre) : std::numeric_limits<T>::infinity();
+  if (!(shift <= cache.margin * T(0.5))) {
+    if (!fill_cache(cache, p, radius, margin)) return sweep(p, d, radius, hit);
+    shift = length(p - cache.centre);
+    if (!(shift <= cache.margin * T(0.5))) return sweep(p, d, radius, hit);  // rounding
+  }
+  const T reach = (cache.margin - shift) * T(0.999);
+  SweepHit<T> h = hit;
+  bool found = false;
+  std::uint32_t best = 0;
+  for (std::uint32_t k = 0; k < cache.count; ++k) {
+    const auto& e = cache.entries[k];
+    if (e.clearance > shift + std::min(h.toi * len, reach)) break;
+    test_one(e.packed, p, d, radius, h, found, best);
+  }
+  if (found && h.toi * len <= reach) {
+    ++cache.served;
+    hit = h;
+    return true;
+  }
+  return sweep(p, d, radius, hit);
 }
 
 template <class T>

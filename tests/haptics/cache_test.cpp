@@ -68,6 +68,49 @@ void cached_sweeps_match() {
 TEST(SweepCache, MatchesFullWalkAndBruteForceDouble) { cached_sweeps_match<double>(); }
 TEST(SweepCache, MatchesFullWalkAndBruteForceFloat) { cached_sweeps_match<float>(); }
 
+// Long motions (beyond margin / 2) from just above the surface: inward ones touch it near their
+// start and are answered from the cache; tangential and outward ones go to the full walk. Every
+// answer must be the full walk's and brute force's, bit for bit.
+template <class T>
+void long_sweeps_match() {
+  const Mesh m = make_torus(0.5, 0.15, 200, 60);
+  const auto bvh = TriangleBvh<T>::build(m.positions, m.indices);
+  SweepCache<T> cache;
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), ang(0.0, 6.283185307179586), gap(0.0, 0.0015);
+  int hits = 0;
+  const std::uint64_t served0 = cache.served;
+  for (int i = 0; i < 3000; ++i) {
+    const double r = i % 7 == 0 ? 0.0 : 0.01;
+    const double th = ang(rng), ph = ang(rng);
+    const double rr = 0.15 + r + gap(rng);
+    const Vec3 radial{std::cos(ph) * std::cos(th), std::cos(ph) * std::sin(th), std::sin(ph)};
+    const Vec3 pw = Vec3{0.5 * std::cos(th), 0.5 * std::sin(th), 0.0} + radial * rr;
+    // Mostly inward (toward the tube's core), some tangential, some outward; 2 to 40 mm long.
+    const double len = 0.002 + 0.038 * (0.5 + 0.5 * u(rng));
+    Vec3 dir = radial * (i % 5 == 0 ? 0.3 : (i % 5 == 1 ? 0.0 : -1.0)) + Vec3{u(rng), u(rng), u(rng)} * 0.4;
+    dir = normalized(dir);
+    const V3<T> p = to_v3<T>(pw), d = to_v3<T>(dir * len);
+    SweepHit<T> a, b, c;
+    const bool ha = bvh.sweep_cached(p, d, static_cast<T>(r), a, cache, T(0.002));
+    const bool hb = bvh.sweep(p, d, static_cast<T>(r), b);
+    const bool hc = bvh.sweep_brute(p, d, static_cast<T>(r), c);
+    ASSERT_EQ(ha, hc) << "query " << i;
+    ASSERT_EQ(hb, hc) << "query " << i;
+    if (ha) {
+      ++hits;
+      ASSERT_TRUE(same(a, c)) << "query " << i << ": cached toi " << a.toi << " tri " << a.triangle << ", brute toi "
+                              << c.toi << " tri " << c.triangle;
+      ASSERT_TRUE(same(b, c)) << "query " << i;
+    }
+  }
+  EXPECT_GT(hits, 1500);
+  EXPECT_GT(cache.served - served0, 1000u) << "near-start hits must be served from the cache";
+}
+
+TEST(SweepCache, LongMotionsMatchFullWalkAndBruteForceDouble) { long_sweeps_match<double>(); }
+TEST(SweepCache, LongMotionsMatchFullWalkAndBruteForceFloat) { long_sweeps_match<float>(); }
+
 TEST(SweepCache, OverflowFallsBackToTheFullWalk) {
   // A fine torus: a 10 mm proxy has more than kCapacity triangles within 50 mm of the margin.
   const Mesh m = make_torus(0.5, 0.15, 600, 200);

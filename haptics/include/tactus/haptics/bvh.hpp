@@ -131,6 +131,8 @@ class TriangleBvh {
   // every traversal order gives the result of testing the triangles in index order.
   bool test_one(std::uint32_t i, const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>& hit, bool& found,
                 std::uint32_t& best) const noexcept;
+  bool sweep_long_cached(const V3<T>& p, const V3<T>& d, T len, T radius, SweepHit<T>& hit, SweepCache<T>& cache,
+                         T margin) const noexcept;
   bool fill_cache(SweepCache<T>& cache, const V3<T>& centre, T radius, T margin) const noexcept;
 
   std::vector<BvhNode> nodes_;

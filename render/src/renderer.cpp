@@ -397,7 +397,8 @@ struct SceneRenderer::Impl {
       draw_mesh(box, glm::scale(at(ov.device_m), glm::vec3(thick, thick, len)), cr, cg, cb);
     }
     if (ov.show_hand) {
-      // Palm 8 × 2 × 9 cm, fingers along −Z; each joint bends about X by flexion × 90°.
+      // Palm 8 × 2 × 9 cm, fingers along −Z; each joint bends about X by flexion × 90°. The haptic
+      // fingertips (tactus/core/hand_model.hpp) follow this same chain.
       const double sr = 0.95, sg = 0.75, sb = 0.6;
       const glm::mat4 palm = at(ov.hand_m);
       draw_mesh(box, glm::scale(palm, glm::vec3(0.08f, 0.02f, 0.09f)), sr, sg, sb);

@@ -15,12 +15,13 @@ void add_session_flags(CLI::App& sub, SessionFlags& f, double default_duration_s
                    : std::string("expected sim, falcon or evdev:PATH, got '" + v + "'");
       });
   sub.add_option("--glove", f.glove,
-                 "Glove: none, sim (simulated 5DT), 5dt, or opengloves:/dev/ttyUSB0 (default: sim with "
-                 "simulated devices, none with real ones)")
+                 "Glove: none, sim (simulated 5DT), sim-opengloves (simulated glove with finger servos), 5dt, "
+                 "or opengloves:/dev/ttyUSB0 (default: sim with simulated devices, none with real ones)")
       ->check([](const std::string& v) {
-        return v == "none" || v == "sim" || v == "5dt" || (v.rfind("opengloves:", 0) == 0 && v.size() > 11)
+        return v == "none" || v == "sim" || v == "sim-opengloves" || v == "5dt" ||
+                       (v.rfind("opengloves:", 0) == 0 && v.size() > 11)
                    ? std::string()
-                   : std::string("expected none, sim, 5dt or opengloves:TTY, got '" + v + "'");
+                   : std::string("expected none, sim, sim-opengloves, 5dt or opengloves:TTY, got '" + v + "'");
       });
   sub.add_option("--firmware", f.firmware, "Firmware image for --device falcon")->check(CLI::ExistingFile);
   sub.add_flag("--headless", f.headless, "Render offscreen (EGL) even when a display exists");
@@ -85,7 +86,7 @@ runtime::DeviceChoice device_choice(const SessionFlags& f, const Scene& scene) {
   c.force = f.sim ? "sim" : (!f.device.empty() ? f.device : (!scene.devices.force.empty() ? scene.devices.force : "sim"));
   const std::string glove = !f.glove.empty() ? f.glove : scene.devices.glove;
   c.glove = !glove.empty() ? glove : (c.force == "sim" ? "sim" : "none");
-  if (f.sim && c.glove != "none") c.glove = "sim";
+  if (f.sim && c.glove != "none" && c.glove != "sim-opengloves") c.glove = "sim";
   c.firmware = f.firmware;
   c.inject_latency_ns = static_cast<std::int64_t>(std::llround(f.inject_latency_ms * 1e6));
   return c;

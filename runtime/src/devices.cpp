@@ -13,6 +13,7 @@
 #include "tactus/drivers/opengloves.hpp"
 #include "tactus/sim/falcon_twin.hpp"
 #include "tactus/sim/hid_twins.hpp"
+#include "tactus/sim/opengloves_twin.hpp"
 
 namespace tactus::runtime {
 
@@ -30,6 +31,7 @@ SessionDevices OpenedDevices::session_devices() const {
   SessionDevices sd;
   sd.force = force.get();
   sd.glove = glove.get();
+  sd.finger_servos = dynamic_cast<FingerForceActuator*>(glove.get());
   sd.mapping = mapping;
   sd.reconnect = reconnect;
   sd.on_start = on_start;
@@ -109,6 +111,20 @@ Result<OpenedDevices> open_devices(const DeviceChoice& choice, Clock& clock) {
     if (auto st = (*glove)->start(); !st) return Error{"5DT glove: " + st.error().message};
     out.glove = std::move(glove).value();
     out.description += " + 5DT Data Glove Ultra";
+  } else if (choice.glove == "sim-opengloves") {
+    // A LucidGloves-style glove with servos: the simulated hand closes and opens every 4 s.
+    sim::OpenGlovesTwinOptions go;
+    go.curl01 = [](double t) {
+      const float c = static_cast<float>(0.5 - 0.5 * std::cos(2.0 * 3.141592653589793 * t / 4.0));
+      return std::array<float, 5>{0.6f * c, c, c, c, c};
+    };
+    auto twin = std::make_unique<sim::OpenGlovesTwin>(clock, std::move(go));
+    out.opengloves_twin = twin.get();
+    auto glove = drivers::OpenGlovesDevice::open(std::move(twin), clock, {});
+    if (!glove) return Error{"simulated OpenGloves: " + glove.error().message};
+    (*glove)->start();
+    out.glove = std::move(glove).value();
+    out.description += " + simulated OpenGloves (finger servos)";
   } else if (choice.glove.rfind("opengloves:", 0) == 0) {
     const std::string tty = choice.glove.substr(11);
     auto glove = drivers::open_opengloves(tty, clock);
@@ -117,7 +133,7 @@ Result<OpenedDevices> open_devices(const DeviceChoice& choice, Clock& clock) {
     out.glove = std::move(glove).value();
     out.description += " + OpenGloves " + tty;
   } else if (choice.glove != "none") {
-    return Error{"unknown glove '" + choice.glove + "' (expected none, sim, 5dt or opengloves:TTY)"};
+    return Error{"unknown glove '" + choice.glove + "' (expected none, sim, sim-opengloves, 5dt or opengloves:TTY)"};
   }
   return out;
 }

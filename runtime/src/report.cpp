@@ -51,6 +51,7 @@ nlohmann::json session_json(const SessionReport& r) {
   j["device_lost_ticks"] = r.device_lost_ticks;
   j["max_force_n"] = r.max_force_n;
   j["max_force_limit_n"] = r.max_force_limit_n;
+  if (r.finger_servos) j["max_finger_force01"] = r.max_finger_force01;
   if (r.frame_png) j["frame_png"] = r.frame_png->string();
   if (!r.render_error.empty()) j["render_error"] = r.render_error;
   return j;

@@ -113,8 +113,8 @@ void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, Tr
   auto draw_frame = [&](const Snapshot& snap, int w, int h) {
     overlay = overlay_from(snap, proxy_radius_m);
     if (glove) {
-      glove->read(hand);  // keeps the previous pose when nothing new arrived
-      overlay.show_hand = hand.valid && glove->state() == DeviceState::ok;
+      hand = snap.hand;  // read on the haptic thread, the glove's one consumer
+      overlay.show_hand = snap.glove_ok;
       overlay.hand = hand;
       overlay.hand_m = snap.device_position_m + Vec3{0.0, 0.03, 0.0};
     }
@@ -260,10 +260,18 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
   HapticPipeline hs(std::move(world).value(), devices.force, devices.mapping, clock, 1.0 / opt.haptic_hz,
                     opt.watchdog_ns, to_render, to_supervisor, opt.record_ticks ? &report.ticks : nullptr);
   hs.truth = devices.truth;
+  hs.glove = devices.glove;
+  if (devices.glove && devices.finger_servos) {
+    // Fingertip proxies only for a glove with servos (a scene's other gloves cost nothing here).
+    auto ff = FingerForces::build(scene, wo);
+    if (!ff) return Error{"haptic world: " + ff.error().message};
+    hs.fingers.emplace(std::move(ff).value());
+    hs.finger_servos = devices.finger_servos;
+  }
   const double proxy_radius = hs.world.proxy_radius_m();
 
   // A glove's driver reads it on its own I/O thread and publishes through its own triple buffer;
-  // the render loop is that buffer's one reader.
+  // the haptic loop is that buffer's one reader and passes the pose on in its snapshots.
   RenderShared shared;
   RenderResult rres;
   std::thread render_thread([&] {
@@ -334,6 +342,8 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
   report.device_lost_ticks = hs.lost_ticks;
   report.max_force_n = hs.max_force_n;
   report.max_force_limit_n = devices.force->info().max_force_n;
+  report.finger_servos = hs.fingers.has_value();
+  report.max_finger_force01 = hs.max_finger_force;
   report.frames_log = std::move(rres.log);
   report.frame_png = rres.png;
   report.render_error = rres.error;

@@ -1,6 +1,7 @@
 tactus_add_test(NAME runtime_tests SOURCES
   haptic_pipeline_test.cpp
   periodic_thread_test.cpp
+  finger_forces_test.cpp
   LIBS tactus::runtime)
 
 # The two loops together: run under TSan in CI (label concurrency).

@@ -62,6 +62,53 @@ struct Rig {
   }
 };
 
+struct FixedGlove final : HandPoseSource {
+  HandPose pose;
+  bool read(HandPose& out) noexcept override {
+    out = pose;
+    return true;
+  }
+  [[nodiscard]] DeviceState state() const noexcept override { return DeviceState::ok; }
+};
+struct ServoRecorder final : FingerForceActuator {
+  std::array<float, HandPose::kFingers> last{};
+  std::uint64_t writes = 0;
+  void write_finger_forces(const std::array<float, HandPose::kFingers>& f) noexcept override {
+    last = f;
+    ++writes;
+  }
+};
+
+// With a glove that has finger servos the tick also runs the five fingertip proxies, reads the glove
+// and passes the pose on in the snapshot, still without a heap allocation.
+TEST(HapticPipeline, FingertipProxiesAndGloveMakeNoHeapAllocation) {
+  Rig rig;
+  FixedGlove glove;
+  glove.pose.valid = true;
+  for (auto& f : glove.pose.flexion) f = {0.5f, 0.5f, 0.5f};
+  ServoRecorder servos;
+  haptics::WorldOptions wo;
+  wo.device = rig.dev.force->info();
+  auto ff = FingerForces::build(rig.scene, wo);
+  ASSERT_TRUE(ff.ok()) << ff.error().message;
+  rig.pipe->fingers.emplace(std::move(ff).value());
+  rig.pipe->glove = &glove;
+  rig.pipe->finger_servos = &servos;
+  for (std::uint64_t i = 0; i < 200; ++i) rig.pipe->tick(rig.clock.now_ns(), i);
+  g_allocations.store(0);
+  g_counting.store(true);
+  for (std::uint64_t i = 200; i < 3200; ++i) {
+    rig.pipe->tick(rig.clock.now_ns(), i);
+    rig.clock.sleep_until_ns(rig.clock.now_ns() + 200'000);
+  }
+  g_counting.store(false);
+  EXPECT_EQ(g_allocations.load(), 0u) << "a haptic tick with fingertips allocated";
+  EXPECT_GE(servos.writes, 3000u) << "the servos get a command every tick";
+  const Snapshot& snap = rig.a.read();
+  EXPECT_TRUE(snap.glove_ok);
+  EXPECT_EQ(snap.hand.flexion[1][0], 0.5f) << "the pose reaches the render loop in the snapshot";
+}
+
 TEST(HapticPipeline, TicksMakeNoHeapAllocation) {
   Rig rig(4000);
   // Warm up: first contact, first reset, first records.

@@ -46,7 +46,7 @@ struct OpenGlovesStats {
   opengloves::DecodeResult last_error{};
 };
 
-class OpenGlovesDevice final : public HandPoseSource {
+class OpenGlovesDevice final : public HandPoseSource, public FingerForceActuator {
  public:
   [[nodiscard]] static Result<std::unique_ptr<OpenGlovesDevice>> open(std::unique_ptr<SerialTransport> transport,
                                                                       Clock& clock, const OpenGlovesOptions& opts);
@@ -61,7 +61,7 @@ class OpenGlovesDevice final : public HandPoseSource {
   /// Finger forces 0..1 (thumb..pinky), 1 = the servo holds the finger. Real-time safe. NaN or
   /// infinity releases that finger; out-of-range values are clamped; call it every haptic tick
   /// (no new command for force_limits.command_timeout_ns releases every finger).
-  void write_finger_forces(const std::array<float, opengloves::kFingers>& force01) noexcept;
+  void write_finger_forces(const std::array<float, opengloves::kFingers>& force01) noexcept override;
 
   /// I/O side: reads what has arrived (waiting at most timeout_us), publishes decoded lines, sends
   /// a changed force command. Call from one thread only (the I/O thread, or a test).

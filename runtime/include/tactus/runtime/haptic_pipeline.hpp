@@ -5,8 +5,10 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -17,6 +19,7 @@
 #include "tactus/core/triple_buffer.hpp"
 #include "tactus/haptics/limiter.hpp"
 #include "tactus/haptics/world.hpp"
+#include "tactus/runtime/finger_forces.hpp"
 #include "tactus/runtime/session.hpp"
 
 namespace tactus::runtime {
@@ -47,6 +50,13 @@ struct HapticPipeline {
   TripleBuffer<Snapshot>& to_supervisor;
   std::vector<TickRecord>* records;  // preallocated; never grows inside a tick
   std::function<Vec3()> truth;       // simulated devices only
+  /// The glove, when attached: its single consumer is this thread (the pose goes to the render
+  /// loop in the snapshot). With finger servos, the fingertip proxies drive them every tick.
+  HandPoseSource* glove = nullptr;
+  FingerForceActuator* finger_servos = nullptr;
+  std::optional<FingerForces> fingers;
+  HandPose hand;
+  std::array<float, HandPose::kFingers> max_finger_force{};
   Histogram input_to_force_ns;
   DeviceSample sample;
   std::uint64_t last_sample_seq = ~std::uint64_t{0};
@@ -85,6 +95,17 @@ struct HapticPipeline {
     }
     if (state == DeviceState::ok) device->write_force(force);
     const std::int64_t t_force = clock.now_ns();
+    bool glove_ok = false;
+    std::array<float, HandPose::kFingers> finger_force{};
+    if (glove) {
+      glove->read(hand);  // keeps the previous pose when nothing new arrived
+      glove_ok = hand.valid && glove->state() == DeviceState::ok;
+      if (fingers && finger_servos) {
+        finger_force = fingers->tick(hand, glove_ok && usable, device_world, dt_s);
+        finger_servos->write_finger_forces(finger_force);
+        for (std::size_t i = 0; i < finger_force.size(); ++i) max_finger_force[i] = std::max(max_finger_force[i], finger_force[i]);
+      }
+    }
     if (fresh && sample.seq != last_sample_seq) {
       input_to_force_ns.record(t_force - sample.t_ns);
       last_sample_seq = sample.seq;
@@ -101,6 +122,9 @@ struct HapticPipeline {
     snap.contacts = out.contacts;
     snap.device_state = state;
     snap.limiter_flags = limiter.last_flags();
+    snap.hand = hand;
+    snap.glove_ok = glove_ok;
+    snap.finger_force01 = finger_force;
     snap.t_publish_ns = clock.now_ns();
     to_supervisor.back() = snap;
     to_render.publish();

@@ -3,6 +3,7 @@
 // both sessions; they differ in what they report.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
@@ -102,6 +103,8 @@ struct SessionReport {
   std::uint64_t device_lost_ticks = 0;
   double max_force_n = 0.0;
   double max_force_limit_n = 0.0;
+  bool finger_servos = false;                         // a glove with finger servos was driven
+  std::array<float, HandPose::kFingers> max_finger_force01{};  // per finger, over the run
   std::vector<TickRecord> ticks;      // when record_ticks
   std::vector<FrameRecord> frames_log;
   std::optional<std::filesystem::path> frame_png;
@@ -112,6 +115,7 @@ struct SessionReport {
 struct SessionDevices {
   ForceDevice* force = nullptr;        // required
   HandPoseSource* glove = nullptr;     // optional
+  FingerForceActuator* finger_servos = nullptr;  // the glove's finger servos, when it has them
   DeviceMapping mapping;
   /// Called from a supervisor thread when the force device reports lost; may reconnect it.
   std::function<bool()> reconnect;

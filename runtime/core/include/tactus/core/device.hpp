@@ -76,4 +76,13 @@ class HandPoseSource {
   [[nodiscard]] virtual DeviceState state() const noexcept = 0;
 };
 
+/// A glove whose finger servos resist curling (OpenGloves / LucidGloves force feedback).
+class FingerForceActuator {
+ public:
+  virtual ~FingerForceActuator() = default;
+  /// 0..1 per finger (thumb..pinky), 1 = the servo holds the finger. Real-time safe; the driver
+  /// limits what reaches the servos (NaN releases, clamp, rise rate, release when stale).
+  virtual void write_finger_forces(const std::array<float, HandPose::kFingers>& force01) noexcept = 0;
+};
+
 }  // namespace tactus

@@ -1,6 +1,7 @@
 // What the haptic loop publishes each tick through a TripleBuffer for the render loop and tools.
 #pragma once
 
+#include <array>
 #include <cstdint>
 
 #include "tactus/core/device.hpp"
@@ -19,7 +20,9 @@ struct Snapshot {
   std::uint32_t contacts = 0;        // active constraints
   DeviceState device_state = DeviceState::ok;
   std::uint8_t limiter_flags = 0;    // bit set when the limiter clamped / zeroed this tick
-  HandPose hand;                     // newest glove pose, if a glove is attached
+  HandPose hand;                     // newest glove pose, if a glove is attached (read on the haptic thread)
+  bool glove_ok = false;             // a glove is attached and its state is ok
+  std::array<float, HandPose::kFingers> finger_force01{};  // sent to a glove's finger servos
 };
 
 }  // namespace tactus

@@ -1,0 +1,83 @@
+// Finger force feedback: one god-object proxy per fingertip of the hand model (tactus/core/
+// hand_model.hpp) against the same touchable objects as the device's proxy; a fingertip pressed
+// into a surface makes that finger's servo resist curling, in proportion to the contact force.
+// Built only when the glove has finger servos. tick() runs inside the haptic tick: no allocation,
+// lock, exception or unbounded loop (five proxy ticks and one atomic store in the driver).
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <utility>
+
+#include "tactus/core/device.hpp"
+#include "tactus/core/hand_model.hpp"
+#include "tactus/core/result.hpp"
+#include "tactus/core/scene.hpp"
+#include "tactus/haptics/world.hpp"
+
+namespace tactus::runtime {
+
+struct FingerForceOptions {
+  double fingertip_radius_m = 0.008;  // the phalanges are 16 mm thick
+  double full_force_n = 3.0;          // contact force at which a servo holds its finger fully
+};
+
+class FingerForces {
+ public:
+  [[nodiscard]] static Result<FingerForces> build(const Scene& scene, haptics::WorldOptions wo,
+                                                  const FingerForceOptions& opts = {}) {
+    wo.proxy_radius_m = opts.fingertip_radius_m;
+    FingerForces ff;
+    ff.opts_ = opts;
+    for (auto& w : ff.worlds_) {
+      auto built = haptics::HapticWorld::build(scene, wo);
+      if (!built) return Error{"fingertips: " + built.error().message};
+      w = std::move(built).value();
+    }
+    return ff;
+  }
+
+  /// One tick: fingertips of `pose` with the palm kHandAboveDevice above `device_world_m`. A pose
+  /// that is not usable releases every finger and the proxies start afresh when it is back.
+  std::array<float, HandPose::kFingers> tick(const HandPose& pose, bool usable, const Vec3& device_world_m,
+                                             double dt_s) noexcept {
+    std::array<float, HandPose::kFingers> out{};
+    if (!usable || !is_finite(device_world_m)) {
+      was_usable_ = false;
+      last_ = out;
+      return out;
+    }
+    const auto tips = fingertips_m(pose, device_world_m + kHandAboveDevice);
+    for (std::size_t i = 0; i < worlds_.size(); ++i) {
+      if (!was_usable_) {
+        worlds_[i].reset(tips[i]);
+        prev_[i] = tips[i];
+      }
+      const Vec3 v = dt_s > 0.0 ? (tips[i] - prev_[i]) / dt_s : Vec3{};
+      prev_[i] = tips[i];
+      const haptics::TickOutput t = worlds_[i].tick(tips[i], v, dt_s);
+      const double f = norm(t.force_n);
+      out[i] = std::isfinite(f) ? static_cast<float>(std::min(1.0, f / opts_.full_force_n)) : 0.0f;
+      contacts_[i] = t.contacts;
+    }
+    was_usable_ = true;
+    last_ = out;
+    return out;
+  }
+
+  [[nodiscard]] const std::array<float, HandPose::kFingers>& last() const noexcept { return last_; }
+  [[nodiscard]] const std::array<std::uint32_t, HandPose::kFingers>& contacts() const noexcept { return contacts_; }
+  [[nodiscard]] const haptics::HapticWorld& world(int finger) const noexcept {
+    return worlds_[static_cast<std::size_t>(finger)];
+  }
+
+ private:
+  FingerForceOptions opts_;
+  std::array<haptics::HapticWorld, HandPose::kFingers> worlds_;
+  std::array<Vec3, HandPose::kFingers> prev_{};
+  std::array<float, HandPose::kFingers> last_{};
+  std::array<std::uint32_t, HandPose::kFingers> contacts_{};
+  bool was_usable_ = false;
+};
+
+}  // namespace tactus::runtime

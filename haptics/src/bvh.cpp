@@ -278,6 +278,15 @@ inline T box_distance2(const BvhNode& n, const V3<T>& p) noexcept {
   return d2;
 }
 
+/// Squared distance from (px, py, pz) to the node's box in single precision, branch-free. For
+/// pruning only: the caller pads its reach for the rounding (a few ulps of the coordinates).
+inline float box_distance2_f(const BvhNode& n, float px, float py, float pz) noexcept {
+  const float ex = std::max(std::max(n.lo[0] - px, px - n.hi[0]), 0.0f);
+  const float ey = std::max(std::max(n.lo[1] - py, py - n.hi[1]), 0.0f);
+  const float ez = std::max(std::max(n.lo[2] - pz, pz - n.hi[2]), 0.0f);
+  return ex * ex + ey * ey + ez * ez;
+}
+
 /// Smallest root s in [0, best) of |m + s·d|² = r² entered from outside (a·s² + 2b·s + c = 0).
 template <class T>
 inline bool entering_root(T a, T b, T c, T best, T& s) noexcept {
@@ -551,14 +560,21 @@ bool TriangleBvh<T>::fill_cache(SweepCache<T>& cache, const V3<T>& centre, T rad
   const T keep = margin;  // clearance up to which a triangle enters the cache
   // Node boxes are rounded outward; the reach has slack for the rounding of the distance itself.
   const T reach = (radius + margin + guard_) * T(1.0001) + static_cast<T>(margin_);
-  const T reach2 = reach * reach;
+  // Nodes are pruned in single precision: the centre rounded to float moves by at most half an
+  // ulp of its coordinates and each difference rounds by another, both far inside margin_ (64
+  // float ulps of the largest coordinate), which pads the reach once more. A node this visits
+  // and the exact test would not holds no triangle within the keep distance, so the cache is
+  // the same.
+  const float reach_f = static_cast<float>(reach) * 1.0001f + margin_;
+  const float reach2 = reach_f * reach_f;
+  const float cx = static_cast<float>(centre.x), cy = static_cast<float>(centre.y), cz = static_cast<float>(centre.z);
   std::array<std::uint32_t, kMaxDepth + 4> stack;
   int top = 0;
   stack[static_cast<std::size_t>(top++)] = 0;
   std::uint32_t count = 0;
   while (top > 0) {
     const BvhNode& n = nodes_[stack[static_cast<std::size_t>(--top)]];
-    if (box_distance2(n, centre) > reach2) continue;
+    if (box_distance2_f(n, cx, cy, cz) > reach2) continue;
     if (n.count == 0) {
       stack[static_cast<std::size_t>(top++)] = n.index;
       stack[static_cast<std::size_t>(top++)] = n.index + 1;

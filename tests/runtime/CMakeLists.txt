@@ -1,11 +1,11 @@
 tactus_add_test(NAME runtime_tests SOURCES
   haptic_pipeline_test.cpp
   periodic_thread_test.cpp
-  finger_forces_test.cpp
   LIBS tactus::runtime)
 
 # The two loops together: run under TSan in CI (label concurrency).
-tactus_add_test(NAME session_tests SOURCES session_test.cpp fault_test.cpp LIBS tactus::runtime LABELS concurrency)
+tactus_add_test(NAME session_tests SOURCES session_test.cpp fault_test.cpp finger_forces_test.cpp LIBS tactus::runtime
+                LABELS concurrency)
 
 # End to end through the `tactus` executable: CLI errors and the headless slice.
 tactus_add_test(NAME cli_tests SOURCES cli_test.cpp LIBS tactus::core nlohmann_json::nlohmann_json PkgConfig::STB

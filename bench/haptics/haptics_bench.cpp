@@ -12,12 +12,14 @@ namespace tactus::haptics {
 namespace {
 
 // One tick along the scripted torus path; args: ring segments, tube segments, float (0/1), bvh (0/1),
-// query-cache margin in micrometres (0: off; the default options use 2000).
+// query-cache margin in micrometres (0: off; the default options use 2000), friction prediction
+// (1: WorldOptions::friction_predict, the default; 0: the earlier friction step).
 void BM_TorusTick(benchmark::State& state) {
   WorldOptions o;
   o.use_float = state.range(2) != 0;
   o.use_bvh = state.range(3) != 0;
   o.query_cache_margin_m = static_cast<double>(state.range(4)) * 1e-6;
+  o.friction_predict = state.range(5) != 0;
   auto built = HapticWorld::build(torus_bench_scene(static_cast<int>(state.range(0)), static_cast<int>(state.range(1))), o);
   if (!built.ok()) {
     state.SkipWithError(built.error().message.c_str());
@@ -40,19 +42,21 @@ void BM_TorusTick(benchmark::State& state) {
   state.counters["constraints_per_tick"] = benchmark::Counter(static_cast<double>(contacts), benchmark::Counter::kAvgIterations);
 }
 BENCHMARK(BM_TorusTick)
-    ->Args({30, 10, 0, 1, 0})
-    ->Args({30, 10, 0, 1, 2000})
-    ->Args({607, 111, 0, 1, 0})
-    ->Args({607, 111, 0, 1, 2000})
-    ->Args({607, 111, 0, 1, 6000})
-    ->Args({607, 111, 1, 1, 0})
-    ->Args({607, 111, 1, 1, 2000})
-    ->Args({1000, 500, 0, 1, 0})
-    ->Args({1000, 500, 0, 1, 2000})
-    ->Args({1000, 500, 0, 1, 6000})
-    ->Args({1000, 500, 1, 1, 0})
-    ->Args({1000, 500, 1, 1, 2000})
-    ->Args({30, 10, 0, 0, 0})
+    ->Args({30, 10, 0, 1, 0, 1})
+    ->Args({30, 10, 0, 1, 2000, 1})
+    ->Args({607, 111, 0, 1, 0, 1})
+    ->Args({607, 111, 0, 1, 2000, 1})
+    ->Args({607, 111, 0, 1, 2000, 0})
+    ->Args({607, 111, 0, 1, 6000, 1})
+    ->Args({607, 111, 1, 1, 0, 1})
+    ->Args({607, 111, 1, 1, 2000, 1})
+    ->Args({1000, 500, 0, 1, 0, 1})
+    ->Args({1000, 500, 0, 1, 2000, 1})
+    ->Args({1000, 500, 0, 1, 2000, 0})
+    ->Args({1000, 500, 0, 1, 6000, 1})
+    ->Args({1000, 500, 1, 1, 0, 1})
+    ->Args({1000, 500, 1, 1, 2000, 1})
+    ->Args({30, 10, 0, 0, 0, 1})
     ->Unit(benchmark::kMicrosecond);
 
 void BM_BvhBuild(benchmark::State& state) {

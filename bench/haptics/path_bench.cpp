@@ -1,7 +1,8 @@
 // The scripted torus-path benchmark (`run_haptics_bench`, the code behind `tactus bench haptics`)
 // as a stand-alone program, so it can run without building the whole runtime. Reproduce:
 //   cmake --build build --target bench_haptics_path && build/bench/haptics/bench_haptics_path
-// Options: --duration S, --max-triangles N, --no-brute, --no-float, --brute-budget S.
+// Options: --duration S, --max-triangles N, --no-brute, --no-float, --brute-budget S,
+// --earlier-friction (WorldOptions::friction_predict = false: sweep to the frictionless goal and back).
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -26,6 +27,7 @@ int main(int argc, char** argv) {
     else if (a == "--no-brute") o.brute_force = false;
     else if (a == "--no-float") o.floats = false;
     else if (a == "--brute-budget") o.brute_budget_s = std::atof(next());
+    else if (a == "--earlier-friction") o.friction_predict = false;
     else {
       std::fprintf(stderr, "unknown option %s\n", a.c_str());
       return 2;

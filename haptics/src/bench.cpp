@@ -43,6 +43,7 @@ Result<Run> run_case(const Scene& scene, const BenchOptions& o, bool use_float, 
   WorldOptions wo;
   wo.use_float = use_float;
   wo.use_bvh = bvh;
+  wo.friction_predict = o.friction_predict;
   auto built = HapticWorld::build(scene, wo);
   if (!built.ok()) return built.error();
   HapticWorld world = std::move(built).value();

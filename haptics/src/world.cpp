@@ -366,10 +366,8 @@ struct HapticWorld::Impl {
         touched = true;
       }
       if (nc < kMaxConstraints) cs[nc++] = {h.normal, dot(h.normal, p), h.object, h.triangle};
-      if (predict && first_hit && it + 1 < opts.max_iterations) {
-        try_predict(in_contact ? start : first_touch);
-        if (predicted) ++it;  // the predicted motion is this tick's next round
-      }
+      // The predicted motion is this tick's next round (the loop's increment counts it).
+      if (predict && first_hit && it + 1 < opts.max_iterations) try_predict(in_contact ? start : first_touch);
     }
     out.iterations = static_cast<std::uint32_t>(std::min(it + 1, opts.max_iterations));
 

@@ -20,6 +20,7 @@ struct BenchOptions {
   double brute_budget_s = 5.0;    // wall time one brute-force run may take (it stops there)
   bool brute_force = true;
   bool floats = true;
+  bool friction_predict = true;   // WorldOptions::friction_predict (false: the earlier friction step)
 };
 
 struct BenchRow {

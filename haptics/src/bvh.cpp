@@ -606,10 +606,12 @@ bool TriangleBvh<T>::fill_cache(SweepCache<T>& cache, const V3<T>& centre, T rad
 
 template <class T>
 bool TriangleBvh<T>::sweep_cached(const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>& hit, SweepCache<T>& cache,
-                                  T margin) const noexcept {
+                                  T margin, bool long_from_cache) const noexcept {
   if (nodes_.empty()) return false;
   const T len = length(d);
-  if (!(len * 2 <= margin)) return sweep_long_cached(p, d, len, radius, hit, cache, margin);
+  if (!(len * 2 <= margin)) {
+    return long_from_cache ? sweep_long_cached(p, d, len, radius, hit, cache, margin) : sweep(p, d, radius, hit);
+  }
   T shift = cache.radius == radius ? length(p - cache.centre) : std::numeric_limits<T>::infinity();
   if (!(shift + len <= cache.margin)) {
     // Centre the new cache on the motion: it serves every later motion within margin of it.

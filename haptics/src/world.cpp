@@ -187,8 +187,12 @@ struct HapticWorld::Impl {
   double energy_j = 0.0;
   Vec3 in_flight_n;  // sum of forces sent whose displacement is not yet observed
 
+  // near_hit: the query cache may answer a long motion when it touches something near its start
+  // (refilling around the start for it). False for motions that seldom do, where the refill is
+  // wasted: the earlier friction step's sweeps to the frictionless goal along the planes.
   template <class T>
-  bool sweep_all(const std::vector<Object<T>>& objs, const Vec3& p, const Vec3& d, Hit& hit) const noexcept {
+  bool sweep_all(const std::vector<Object<T>>& objs, const Vec3& p, const Vec3& d, Hit& hit,
+                 bool near_hit = true) const noexcept {
     bool found = false;
     const T r = static_cast<T>(radius_m);
     const T cache_margin = static_cast<T>(opts.query_cache_margin_m);
@@ -199,7 +203,7 @@ struct HapticWorld::Impl {
       h.toi = static_cast<T>(hit.toi);
       const V3<T> pl = to_v3<T>(p - o.origin);
       const bool got = !opts.use_bvh                    ? o.bvh.sweep_brute(pl, dt, r, h)
-                       : opts.query_cache_margin_m > 0.0 ? o.bvh.sweep_cached(pl, dt, r, h, o.cache, cache_margin)
+                       : opts.query_cache_margin_m > 0.0 ? o.bvh.sweep_cached(pl, dt, r, h, o.cache, cache_margin, near_hit)
                                                          : o.bvh.sweep(pl, dt, r, h);
       if (got && static_cast<double>(h.toi) <= hit.toi) {
         hit.toi = static_cast<double>(h.toi);
@@ -355,7 +359,7 @@ struct HapticWorld::Impl {
       const double len = norm(d);
       if (!(len > 1e-15)) break;
       Hit h;
-      if (!sweep_all(objs, p, d, h)) {
+      if (!sweep_all(objs, p, d, h, predict || nc == 0)) {
         p = target;
         break;
       }

@@ -175,10 +175,14 @@ WorldOptions options(bool use_float, double margin, bool bvh = true) {
 
 TEST(SweepCache, WholeScriptedTorusPathIsIdenticalToBruteForce) {
   const Scene s = torus_bench_scene(30, 10);
-  for (bool fl : {false, true}) {
-    const Trace brute = run_path(s, options(fl, 0.0, false), 10.0, false);
-    expect_identical(run_path(s, options(fl, 0.002), 10.0, false), brute, fl ? "float cached" : "double cached");
-    expect_identical(run_path(s, options(fl, 0.0), 10.0, false), brute, fl ? "float bvh" : "double bvh");
+  for (bool predict : {true, false}) {
+    for (bool fl : {false, true}) {
+      WorldOptions b = options(fl, 0.0, false), c = options(fl, 0.002), w = options(fl, 0.0);
+      b.friction_predict = c.friction_predict = w.friction_predict = predict;
+      const Trace brute = run_path(s, b, 10.0, false);
+      expect_identical(run_path(s, c, 10.0, false), brute, fl ? "float cached" : "double cached");
+      expect_identical(run_path(s, w, 10.0, false), brute, fl ? "float bvh" : "double bvh");
+    }
   }
 }
 
@@ -188,6 +192,10 @@ TEST(SweepCache, WholeScriptedTorusPathOn134kTrianglesIsIdenticalToTheFullWalk) 
     const Trace full = run_path(s, options(fl, 0.0), 10.0, false);
     for (double margin : {0.002, 0.0005, 0.02}) expect_identical(run_path(s, options(fl, margin), 10.0, false), full, "cached");
   }
+  // The earlier friction step (long sweeps to the goal go straight to the full walk).
+  WorldOptions full = options(false, 0.0), cached = options(false, 0.002);
+  full.friction_predict = cached.friction_predict = false;
+  expect_identical(run_path(s, cached, 10.0, false), run_path(s, full, 10.0, false), "cached, earlier friction");
 }
 
 TEST(SweepCache, AdversarialMotionLeavingTheMarginEveryTickIsIdentical) {

@@ -114,8 +114,10 @@ class TriangleBvh {
   /// Same result as sweep() (bit for bit), served from `cache` when the motion stays within
   /// `margin` of the cache's centre (refilled around the motion otherwise). Motions longer than
   /// margin / 2 and fills that overflow the cache go to sweep().
+  /// `long_from_cache` = false sends every long motion straight to sweep() (for motions not
+  /// expected to touch anything near their start, whose refill would be wasted).
   bool sweep_cached(const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>& hit, SweepCache<T>& cache,
-                    T margin) const noexcept;
+                    T margin, bool long_from_cache = true) const noexcept;
   /// Same result, testing every triangle (no hierarchy).
   bool sweep_brute(const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>& hit) const noexcept;
   /// Nearest triangle to p closer than max_distance.

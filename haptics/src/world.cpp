@@ -222,7 +222,7 @@ struct HapticWorld::Impl {
     const double len = norm(d);
     if (!(len > 0.0)) return from;
     Hit h;
-    if (!sweep_all(objs, from, d, h)) return to;
+    if (!sweep_all(objs, from, d, h, opts.friction_predict)) return to;  // the earlier step: a long way back
     if (hit_out) *hit_out = h;
     return from + d * std::max(0.0, h.toi - skin_m / len);
   }

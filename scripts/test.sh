@@ -4,6 +4,8 @@
 #   scripts/test.sh asan       ASan+UBSan build, all tests
 #   scripts/test.sh tsan       TSan build of the threaded code: the concurrency tests (triple buffer,
 #                              both loops together, faults) and the drivers with I/O threads
+#   scripts/test.sh fuzz       clang + libFuzzer (ASan+UBSan) build of every codec's fuzz target, each
+#                              run for a bounded time (FUZZ_SECONDS, default 15) from an empty corpus
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode="${1:-release}"
@@ -16,7 +18,13 @@ case "$mode" in
   tsan) dir=build-tsan; flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DTACTUS_SANITIZE=thread -DTACTUS_BUILD_BENCH=OFF)
         ctest_args=(-L "concurrency|drivers|hid" -LE "fuzz")
         targets=(--target triple_buffer_tests session_tests tactus_drivers_tests tactus_hid_tests tactus) ;;
-  *) echo "test.sh: unknown mode '$mode' (expected release, asan or tsan)" >&2; exit 2 ;;
+  fuzz) dir=build-fuzz; flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DTACTUS_FUZZ=ON -DTACTUS_SANITIZE=address,undefined
+        -DTACTUS_BUILD_BENCH=OFF -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++)
+        fuzzers=(drivers/fuzz/tactus_fuzz_falcon drivers/fuzz/tactus_fuzz_opengloves drivers/fuzz/tactus_fuzz_evdev
+                 drivers/hid/fuzz/fuzz_hid_descriptor drivers/hid/fuzz/fuzz_fivedt drivers/hid/fuzz/fuzz_hid_recording
+                 drivers/hid/fuzz/fuzz_hid_feature)
+        targets=(--target); for f in "${fuzzers[@]}"; do targets+=("$(basename "$f")"); done ;;
+  *) echo "test.sh: unknown mode '$mode' (expected release, asan, tsan or fuzz)" >&2; exit 2 ;;
 esac
 cmake -S . -B "$dir" -G Ninja -DTACTUS_WERROR=ON "${flags[@]}"
 cmake --build "$dir" -j "$jobs" "${targets[@]}"
@@ -26,5 +34,18 @@ export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktra
 # instead, and suppress reports whose racing frames are all inside the Mesa driver.
 export LP_NUM_THREADS=0
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/scripts/tsan.supp"
+if [ "$mode" = fuzz ]; then
+  # Coverage-guided, bounded: any crash, sanitizer report or leak fails the stage.
+  for f in "${fuzzers[@]}"; do
+    corpus="$(mktemp -d)"
+    log="$corpus.log"
+    status=0
+    "$dir/$f" -max_total_time="${FUZZ_SECONDS:-15}" -seed=7 -print_final_stats=1 "$corpus" >"$log" 2>&1 || status=$?
+    echo "fuzz: $f ${FUZZ_SECONDS:-15} s: $(grep -E '^stat::number_of_executed_units' "$log" | awk '{print $2}') inputs, exit $status"
+    if [ "$status" -ne 0 ]; then cat "$log" >&2; echo "fuzz: $f failed" >&2; exit 1; fi
+    rm -rf "$corpus" "$log"
+  done
+  exit 0
+fi
 # Real-time scheduling is requested by the loops; under TSan the threads still run normally.
 ctest --test-dir "$dir" --output-on-failure -j "$jobs" --timeout 600 "${ctest_args[@]}"

@@ -286,97 +286,94 @@ TEST(FalconTwinFaults, AddedLatencyMakesSamplesStaleAndRecovers) {
 namespace tactus {
 namespace {
 
-TEST(FalconTwinThreads, HapticThreadKeepsTickingWhileASupervisorReconnects) {
-  ManualClock clock(1'000'000'000);
-  auto t = std::make_unique<FalconTwin>(clock, hand_at({0.0, 0.01, 0.0}));
-  FalconTwin* twin = t.get();
-  FalconOptions fo;
-  fo.firmware = sim::synthetic_falcon_firmware();
-  auto opened = FalconDevice::open(std::move(t), clock, fo);
-  ASSERT_TRUE(opened.ok()) << opened.error().message;
-  FalconDevice& dev = *opened.value();
-  std::atomic<bool> stop{false};
-  std::atomic<std::uint64_t> good{0}, good_after{0};
-  std::atomic<bool> reconnected{false};
-  std::thread haptic([&] {
-    DeviceSample s;
-    while (!stop.load()) {
-      if (dev.read(s)) {
-        ++good;
-        if (reconnected.load()) ++good_after;
+/// A Falcon against its twin on the manual clock, driven by a haptic thread: read, write `force`,
+/// 1 ms of manual time per tick. While the supervisor sets the device up again the manual clock
+/// runs at about real time (as the haptic loop's would): otherwise its setup timeouts expire
+/// whenever the supervisor thread is descheduled for a moment.
+struct HapticThreadRig {
+  ManualClock clock{1'000'000'000};
+  FalconTwin* twin = nullptr;
+  std::unique_ptr<FalconDevice> dev;
+  std::atomic<bool> stop{false}, counting{false};
+  std::atomic<std::uint64_t> good{0}, good_counted{0};  // samples read; read while `counting`
+  std::thread haptic;
+
+  Status open(const Vec3& hand) {
+    auto t = std::make_unique<FalconTwin>(clock, hand_at(hand));
+    twin = t.get();
+    FalconOptions fo;
+    fo.firmware = sim::synthetic_falcon_firmware();
+    auto opened = FalconDevice::open(std::move(t), clock, fo);
+    if (!opened) return opened.error();
+    dev = std::move(opened).value();
+    return Ok{};
+  }
+  void start(const Vec3& force) {
+    haptic = std::thread([this, force] {
+      DeviceSample s;
+      while (!stop.load()) {
+        if (dev->read(s)) {
+          ++good;
+          if (counting.load()) ++good_counted;
+        }
+        dev->write_force(force);
+        clock.advance_ns(1'000'000);
+        const DeviceState st = dev->state();
+        if (st == DeviceState::lost || st == DeviceState::error) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        else std::this_thread::yield();
       }
-      dev.write_force({0.2, 0, 0});
-      clock.advance_ns(1'000'000);
-      // While the supervisor sets the device up again, the manual clock runs at about real time
-      // (as the haptic loop's would): otherwise its setup timeouts expire whenever the supervisor
-      // thread is descheduled for a moment.
-      const DeviceState st = dev.state();
-      if (st == DeviceState::lost || st == DeviceState::error) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-      else std::this_thread::yield();
-    }
-  });
-  while (good.load() < 20) std::this_thread::yield();
-  twin->unplug();
-  while (dev.state() != DeviceState::lost) std::this_thread::yield();
-  twin->replug();
-  Status st = dev.reconnect();
-  for (int i = 0; i < 5 && !st.ok(); ++i) st = dev.reconnect();
+    });
+  }
+  void join() {
+    stop = true;
+    if (haptic.joinable()) haptic.join();
+  }
+  ~HapticThreadRig() { join(); }
+};
+
+TEST(FalconTwinThreads, HapticThreadKeepsTickingWhileASupervisorReconnects) {
+  HapticThreadRig r;
+  { const Status st = r.open({0.0, 0.01, 0.0}); ASSERT_TRUE(st.ok()) << st.error().message; }
+  r.start({0.2, 0, 0});
+  while (r.good.load() < 20) std::this_thread::yield();
+  r.twin->unplug();
+  while (r.dev->state() != DeviceState::lost) std::this_thread::yield();
+  r.twin->replug();
+  Status st = r.dev->reconnect();
+  for (int i = 0; i < 5 && !st.ok(); ++i) st = r.dev->reconnect();
   ASSERT_TRUE(st.ok()) << st.error().message;
-  reconnected = true;
-  while (good_after.load() < 20) std::this_thread::yield();
-  stop = true;
-  haptic.join();
-  EXPECT_EQ(dev.state(), DeviceState::ok);
+  r.counting = true;
+  while (r.good_counted.load() < 20) std::this_thread::yield();
+  r.join();
+  EXPECT_EQ(r.dev->state(), DeviceState::ok);
 }
 
 // The twin's transfers take no lock: a test thread flips every fault switch and reads the
 // published observation while the haptic thread streams (TSan checks this in CI). When the faults
 // are cleared the driver tracks the hand again.
 TEST(FalconTwinThreads, FaultSwitchesFlipWhileTheHapticThreadStreams) {
-  ManualClock clock(1'000'000'000);
-  auto t = std::make_unique<FalconTwin>(clock, hand_at({0.01, 0.0, 0.0}));
-  FalconTwin* twin = t.get();
-  FalconOptions fo;
-  fo.firmware = sim::synthetic_falcon_firmware();
-  auto opened = FalconDevice::open(std::move(t), clock, fo);
-  ASSERT_TRUE(opened.ok()) << opened.error().message;
-  FalconDevice& dev = *opened.value();
-  std::atomic<bool> stop{false}, faults_done{false};
-  std::atomic<std::uint64_t> good_after{0};
-  std::thread haptic([&] {
-    DeviceSample s;
-    while (!stop.load()) {
-      if (dev.read(s) && faults_done.load()) ++good_after;
-      dev.write_force({0.1, 0, 0});
-      clock.advance_ns(1'000'000);
-      // While the supervisor sets the device up again, the manual clock runs at about real time
-      // (as the haptic loop's would): otherwise its setup timeouts expire whenever the supervisor
-      // thread is descheduled for a moment.
-      const DeviceState st = dev.state();
-      if (st == DeviceState::lost || st == DeviceState::error) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-      else std::this_thread::yield();
-    }
-  });
+  HapticThreadRig r;
+  { const Status st = r.open({0.01, 0.0, 0.0}); ASSERT_TRUE(st.ok()) << st.error().message; }
+  r.start({0.1, 0, 0});
   std::uint64_t seen_commands = 0;
   for (int i = 0; i < 300; ++i) {
-    twin->inject_garbage(i % 3);
-    twin->set_short_reads(i % 2 == 0);
-    twin->set_added_latency_ns((i % 4) * 500'000);
-    seen_commands = std::max(seen_commands, twin->commands_received());
-    (void)twin->true_position_m();
-    (void)twin->motor_force_n();
+    r.twin->inject_garbage(i % 3);
+    r.twin->set_short_reads(i % 2 == 0);
+    r.twin->set_added_latency_ns((i % 4) * 500'000);
+    seen_commands = std::max(seen_commands, r.twin->commands_received());
+    (void)r.twin->true_position_m();
+    (void)r.twin->motor_force_n();
     std::this_thread::yield();
   }
-  twin->set_short_reads(false);
-  twin->set_added_latency_ns(0);
-  twin->inject_garbage(0);
-  faults_done = true;
-  while (good_after.load() < 50) std::this_thread::yield();
-  stop = true;
-  haptic.join();
+  r.twin->set_short_reads(false);
+  r.twin->set_added_latency_ns(0);
+  r.twin->inject_garbage(0);
+  r.counting = true;
+  while (r.good_counted.load() < 50) std::this_thread::yield();
+  r.join();
   EXPECT_GT(seen_commands, 0u) << "the observation was published while streaming";
-  EXPECT_EQ(dev.state(), DeviceState::ok);
-  EXPECT_LT(norm(twin->true_position_m() - Vec3{0.01 + 0.1 / 300.0, 0.0, 0.0}), 2e-3);
+  EXPECT_EQ(r.dev->state(), DeviceState::ok);
+  EXPECT_LT(norm(r.twin->true_position_m() - Vec3{0.01 + 0.1 / 300.0, 0.0, 0.0}), 2e-3);
 }
 
 }  // namespace

@@ -8,5 +8,9 @@ scripts/install-deps.sh
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo
 cmake --build build -j "$(nproc)" --target tactus
 args=(run --sim --out out)
-if [ -z "${DISPLAY:-}" ] && [ -z "${WAYLAND_DISPLAY:-}" ]; then args+=(--headless --duration 10); fi
+if [ -z "${DISPLAY:-}" ] && [ -z "${WAYLAND_DISPLAY:-}" ]; then
+  args+=(--headless)
+  # 10 s unless the caller gave a duration of their own.
+  case " $* " in *" --duration "*|*" --duration="*) ;; *) args+=(--duration 10) ;; esac
+fi
 exec ./build/runtime/tactus "${args[@]}" "$@"

@@ -56,10 +56,7 @@ TEST(Session, AdaptiveRenderingTradesQualityForRateAndSaysWhatItPaid) {
   auto run = [&](bool adaptive) {
     auto dev = open_devices(DeviceChoice{}, clock);
     EXPECT_TRUE(dev.ok());
-    SessionDevices sd;
-    sd.force = dev->force.get();
-    sd.mapping = dev->mapping;
-    sd.on_start = dev->on_start;
+    const SessionDevices sd = dev->session_devices();
     SessionOptions opt;
     opt.duration_s = 2.0;
     opt.display = DisplayMode::headless;

@@ -131,11 +131,13 @@ struct HapticPipeline {
     to_supervisor.publish();
     if (records && records->size() < records->capacity()) {
       // The truth comes from the simulated transport's state: only while this thread owns the
-      // transport (a lost or failed device is being reconnected by the supervisor).
-      // Read again: this tick's own write may just have lost the device.
-      const DeviceState now_state = device->state();
-      const bool owns_transport = now_state != DeviceState::lost && now_state != DeviceState::error;
-      const Vec3 truth_world = truth && owns_transport ? mapping.offset_m + truth() : Vec3{};
+      // transport (a lost or failed device is being reconnected by the supervisor). The state is
+      // read again, and only for a simulated device: this tick's own write may have lost it.
+      Vec3 truth_world{};
+      if (truth) {
+        const DeviceState now_state = device->state();
+        if (now_state != DeviceState::lost && now_state != DeviceState::error) truth_world = mapping.offset_m + truth();
+      }
       records->push_back(
           TickRecord{wake_ns, sample.t_ns, t_force, device_world, out.proxy_m, force, out.contacts, state, truth_world});
     }

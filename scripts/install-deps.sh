@@ -10,7 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev libtinyobjloader-dev libstb-dev libmeshoptimizer-dev
   rt-tests clang libclang-rt-14-dev
-  xvfb xauth
+  xvfb xauth libx11-dev libxrandr-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -44,6 +44,7 @@ Result<Run> run_case(const Scene& scene, const BenchOptions& o, bool use_float, 
   wo.use_float = use_float;
   wo.use_bvh = bvh;
   wo.friction_predict = o.friction_predict;
+  wo.query_cache_margin_m = o.cache_margin_m;
   auto built = HapticWorld::build(scene, wo);
   if (!built.ok()) return built.error();
   HapticWorld world = std::move(built).value();
@@ -67,6 +68,9 @@ Result<Run> run_case(const Scene& scene, const BenchOptions& o, bool use_float, 
   const auto start = Clock::now();
   const auto budget_ns = static_cast<std::int64_t>(o.brute_budget_s * 1e9);
   std::uint64_t constraints = 0;
+  std::vector<std::int64_t> by_kind[3];  // served only, refilled, walked
+  for (auto& k : by_kind) k.reserve(static_cast<std::size_t>(r.planned_ticks));
+  QueryStats q0 = world.query_stats();
   for (std::uint64_t i = 0; i < r.planned_ticks; ++i) {
     const double t = static_cast<double>(i) * dt;
     const Vec3 p = path.position(t), v = path.velocity(t);
@@ -74,6 +78,10 @@ Result<Run> run_case(const Scene& scene, const BenchOptions& o, bool use_float, 
     const TickOutput out = world.tick(p, v, dt);
     const auto b = Clock::now();
     ns.push_back(ns_between(a, b));
+    const QueryStats q1 = world.query_stats();
+    const int kind = q1.full_walks != q0.full_walks ? 2 : (q1.cache_fills != q0.cache_fills ? 1 : 0);
+    by_kind[kind].push_back(ns.back());
+    q0 = q1;
     run.forces.push_back(out.force_n);
     if (out.contacts > 0) {
       ++r.contact_ticks;
@@ -89,6 +97,16 @@ Result<Run> run_case(const Scene& scene, const BenchOptions& o, bool use_float, 
   r.max_us = ns.empty() ? 0.0 : static_cast<double>(*std::max_element(ns.begin(), ns.end())) / 1000.0;
   r.median_us = quantile(ns, 0.5) / 1000.0;
   r.p99_us = quantile(ns, 0.99) / 1000.0;
+  if (!ns.empty()) {
+    r.fill_tick_fraction = static_cast<double>(by_kind[1].size()) / static_cast<double>(ns.size());
+    r.walk_tick_fraction = static_cast<double>(by_kind[2].size()) / static_cast<double>(ns.size());
+  }
+  r.served_median_us = quantile(by_kind[0], 0.5) / 1000.0;
+  r.served_p99_us = quantile(by_kind[0], 0.99) / 1000.0;
+  r.fill_median_us = quantile(by_kind[1], 0.5) / 1000.0;
+  r.fill_p99_us = quantile(by_kind[1], 0.99) / 1000.0;
+  r.walk_median_us = quantile(by_kind[2], 0.5) / 1000.0;
+  r.walk_p99_us = quantile(by_kind[2], 0.99) / 1000.0;
   return run;
 }
 

@@ -610,15 +610,19 @@ bool TriangleBvh<T>::sweep_cached(const V3<T>& p, const V3<T>& d, T radius, Swee
   if (nodes_.empty()) return false;
   const T len = length(d);
   if (!(len * 2 <= margin)) {
-    return long_from_cache ? sweep_long_cached(p, d, len, radius, hit, cache, margin) : sweep(p, d, radius, hit);
+    if (long_from_cache) return sweep_long_cached(p, d, len, radius, hit, cache, margin);
+    ++cache.walks;
+    return sweep(p, d, radius, hit);
   }
   T shift = cache.radius == radius ? length(p - cache.centre) : std::numeric_limits<T>::infinity();
   if (!(shift + len <= cache.margin)) {
     // Centre the new cache on the motion: it serves every later motion within margin of it.
     const V3<T> c = p + d * T(0.5);
-    if (!fill_cache(cache, c, radius, margin)) return sweep(p, d, radius, hit);
+    if (!fill_cache(cache, c, radius, margin) || !(length(p - cache.centre) + len <= cache.margin)) {
+      ++cache.walks;  // overflow, or rounding
+      return sweep(p, d, radius, hit);
+    }
     shift = length(p - cache.centre);
-    if (!(shift + len <= cache.margin)) return sweep(p, d, radius, hit);  // rounding
   }
   ++cache.served;
   // A triangle outside the cache is farther than radius + margin from the centre, so farther than
@@ -646,9 +650,11 @@ bool TriangleBvh<T>::sweep_long_cached(const V3<T>& p, const V3<T>& d, T len, T 
   // anything else goes to the full walk.
   T shift = cache.radius == radius ? length(p - cache.centre) : std::numeric_limits<T>::infinity();
   if (!(shift <= cache.margin * T(0.5))) {
-    if (!fill_cache(cache, p, radius, margin)) return sweep(p, d, radius, hit);
+    if (!fill_cache(cache, p, radius, margin) || !(length(p - cache.centre) <= cache.margin * T(0.5))) {
+      ++cache.walks;  // overflow, or rounding
+      return sweep(p, d, radius, hit);
+    }
     shift = length(p - cache.centre);
-    if (!(shift <= cache.margin * T(0.5))) return sweep(p, d, radius, hit);  // rounding
   }
   const T reach = (cache.margin - shift) * T(0.999);
   SweepHit<T> h = hit;
@@ -664,6 +670,7 @@ bool TriangleBvh<T>::sweep_long_cached(const V3<T>& p, const V3<T>& d, T len, T 
     hit = h;
     return true;
   }
+  ++cache.walks;
   return sweep(p, d, radius, hit);
 }
 

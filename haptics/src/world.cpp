@@ -619,4 +619,19 @@ Vec3 HapticWorld::proxy_m() const noexcept { return impl_->proxy; }
 double HapticWorld::passivity_energy_j() const noexcept { return impl_->energy_j; }
 std::uint64_t HapticWorld::bad_input_count() const noexcept { return impl_->bad_input; }
 
+QueryStats HapticWorld::query_stats() const noexcept {
+  QueryStats q;
+  auto add = [&q](const auto& objs) {
+    for (const auto& o : objs) {
+      q.cache_fills += o.cache.fills;
+      q.cache_overflows += o.cache.overflows;
+      q.cache_served += o.cache.served;
+      q.full_walks += o.cache.walks;
+    }
+  };
+  add(impl_->objects_f);
+  add(impl_->objects_d);
+  return q;
+}
+
 }  // namespace tactus::haptics

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "tactus/core/result.hpp"
+#include "tactus/haptics/world.hpp"
 
 namespace tactus::haptics {
 
@@ -21,6 +22,7 @@ struct BenchOptions {
   bool brute_force = true;
   bool floats = true;
   bool friction_predict = true;   // WorldOptions::friction_predict (false: the earlier friction step)
+  double cache_margin_m = WorldOptions{}.query_cache_margin_m;  // WorldOptions::query_cache_margin_m
 };
 
 struct BenchRow {
@@ -38,6 +40,13 @@ struct BenchRow {
   double bvh_bytes_per_triangle = 0.0;       // nodes + index
   double geometry_bytes_per_triangle = 0.0;  // packed triangles used by the queries
   int bvh_depth = 0;
+  /// Where the time goes (BVH rows): fractions of ticks that refilled a sweep cache or walked the
+  /// whole hierarchy, and the median / p99 µs of the ticks that did neither, of those that
+  /// refilled (without a walk) and of those that walked.
+  double fill_tick_fraction = 0.0, walk_tick_fraction = 0.0;
+  double served_median_us = 0.0, served_p99_us = 0.0;
+  double fill_median_us = 0.0, fill_p99_us = 0.0;
+  double walk_median_us = 0.0, walk_p99_us = 0.0;
 };
 
 struct BenchReport {

@@ -87,6 +87,7 @@ struct SweepCache {
   std::uint64_t fills = 0;      // statistics: sphere queries run
   std::uint64_t overflows = 0;  // fills that exceeded the capacity (sweep went to the full walk)
   std::uint64_t served = 0;     // sweeps answered from the cache
+  std::uint64_t walks = 0;      // sweeps it could not serve (went to the full walk)
   std::array<Entry, kCapacity> entries{};
   void invalidate() noexcept {
     radius = -1;

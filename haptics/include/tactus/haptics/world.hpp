@@ -63,6 +63,14 @@ struct TickOutput {
   double passivity_damping_n_s_per_m = 0.0;  // damping the passivity controller added this tick
 };
 
+/// Counters of the proxy's geometry queries over every object, since the world was built.
+struct QueryStats {
+  std::uint64_t cache_fills = 0;      // sphere queries run to refill a sweep cache
+  std::uint64_t cache_overflows = 0;  // fills with more triangles than the cache holds
+  std::uint64_t cache_served = 0;     // sweeps answered from a cache
+  std::uint64_t full_walks = 0;       // sweeps that walked the whole hierarchy
+};
+
 struct ObjectInfo {
   std::string name;
   HapticMaterial material;      // after the stability policy
@@ -99,6 +107,8 @@ class HapticWorld {
   [[nodiscard]] double passivity_energy_j() const noexcept;
   /// Ticks that got a non-finite device position/velocity or period (force zero, proxy held).
   [[nodiscard]] std::uint64_t bad_input_count() const noexcept;
+  /// Real-time safe (reads counters).
+  [[nodiscard]] QueryStats query_stats() const noexcept;
 
   struct Impl;
 

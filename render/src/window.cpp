@@ -181,6 +181,7 @@ bool Window::should_close() const noexcept { return glfwWindowShouldClose(impl_-
 void Window::request_close() noexcept { glfwSetWindowShouldClose(impl_->window, GLFW_TRUE); }
 void Window::poll_events() { glfwPollEvents(); }
 void Window::swap_buffers() noexcept { glfwSwapBuffers(impl_->window); }
+void Window::set_title(const std::string& title) { glfwSetWindowTitle(impl_->window, title.c_str()); }
 
 int Window::width() const noexcept {
   int w = 0, h = 0;

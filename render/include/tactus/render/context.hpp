@@ -66,6 +66,9 @@ class Window {
   void request_close() noexcept;
   void poll_events();
   void swap_buffers() noexcept;
+  /// Sets the title the window manager shows (UTF-8; X11: WM_NAME and _NET_WM_NAME). Call it on
+  /// the thread that polls the window's events.
+  void set_title(const std::string& title);
   /// Framebuffer size in pixels (follows resizes).
   [[nodiscard]] int width() const noexcept;
   [[nodiscard]] int height() const noexcept;

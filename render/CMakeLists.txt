@@ -16,7 +16,8 @@ tactus_add_library(NAME render SOURCES
   src/adaptive.cpp
   src/bench.cpp
   src/bench_scenes.cpp
-  src/balance.cpp)
+  src/balance.cpp
+  src/text.cpp)
 target_link_libraries(tactus_render
   PUBLIC tactus::core glm::glm
   PRIVATE PkgConfig::EPOXY PkgConfig::EGL PkgConfig::STB glfw meshoptimizer::meshoptimizer)

@@ -19,6 +19,12 @@ tactus_add_test(NAME render_gl_tests SOURCES
   LIBS tactus::render PkgConfig::STB
   LABELS gl)
 
+# The text overlay (label `gl`), in its own executable: it replaces operator new to count allocations.
+tactus_add_test(NAME render_text_tests SOURCES
+  text_gl_test.cpp
+  LIBS tactus::render PkgConfig::EPOXY
+  LABELS gl)
+
 # The GLFW window (label `window`) on a private Xvfb display the test starts itself (GLX on Mesa
 # llvmpipe). Skips only when Xvfb is not installed; fails when it is and does not start.
 pkg_check_modules(X11 REQUIRED IMPORTED_TARGET x11)

@@ -16,7 +16,7 @@
 namespace tactus::cli {
 
 namespace {
-int run_command(const SessionFlags& f) {
+int run_command(const SessionFlags& f, bool hud) {
   auto fail = [](const std::string& what) {
     std::cerr << "tactus run: " << what << "\n";
     return 1;
@@ -25,6 +25,7 @@ int run_command(const SessionFlags& f) {
   if (!scene) return fail(scene.error().message);
   auto opts = session_options(f);
   if (!opts) return fail(opts.error().message);
+  opts->hud = hud;
   if (!f.out_dir.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(f.out_dir, ec);
@@ -65,9 +66,13 @@ int run_command(const SessionFlags& f) {
 
 void add_run_command(CLI::App& app, int& exit_code) {
   auto flags = std::make_shared<SessionFlags>();
+  auto no_hud = std::make_shared<bool>(false);
   auto* sub = app.add_subcommand("run", "Run a scene with the haptic and render loops (default: the demo, simulated devices)");
   add_session_flags(*sub, *flags, 0.0);
-  sub->callback([flags, &exit_code] { exit_code = run_command(*flags); });
+  sub->add_flag("--no-hud", *no_hud,
+                "In a window, do not draw the status line (haptic Hz, render Hz, force, device state) over the "
+                "scene; the window title still shows it");
+  sub->callback([flags, no_hud, &exit_code] { exit_code = run_command(*flags, !*no_hud); });
 }
 
 }  // namespace tactus::cli

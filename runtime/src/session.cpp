@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <string>
+#include <string_view>
 #include <thread>
 
 #include "tactus/core/periodic.hpp"
@@ -19,6 +21,7 @@
 #include "tactus/render/context.hpp"
 #include "tactus/render/image.hpp"
 #include "tactus/render/renderer.hpp"
+#include "tactus/render/text.hpp"
 
 namespace tactus::runtime {
 namespace {
@@ -32,6 +35,35 @@ const char* state_name_of(DeviceState s) {
   }
   return "?";
 }
+
+/// The status line's rates over the interval since the previous call, on the caller's clock: haptic
+/// ticks from the snapshot's sequence number, frames from the caller's count. The supervisor (for
+/// the terminal) and the render thread (for the window) each keep their own.
+class StatusMeter {
+ public:
+  explicit StatusMeter(std::int64_t t0_ns) noexcept : last_t_ns_(t0_ns) {}
+  StatusFigures next(std::int64_t now_ns, const Snapshot& s, std::uint64_t frames) noexcept {
+    StatusFigures f;
+    const double dt = static_cast<double>(now_ns - last_t_ns_) / 1e9;
+    if (dt > 0.0) {
+      f.haptic_hz = static_cast<double>(s.seq - last_seq_) / dt;
+      f.render_hz = static_cast<double>(frames - last_frames_) / dt;
+    }
+    f.force_n = norm(s.force_n);
+    f.contacts = s.contacts;
+    f.device = s.device_state;
+    last_t_ns_ = now_ns;
+    last_seq_ = s.seq;
+    last_frames_ = frames;
+    return f;
+  }
+
+ private:
+  std::int64_t last_t_ns_;
+  std::uint64_t last_seq_ = 0, last_frames_ = 0;
+};
+
+constexpr std::int64_t kStatusPeriodNs = 500'000'000;  // twice a second: fresh, and slow enough to read
 
 struct RenderShared {
   std::atomic<bool> stop{false};
@@ -51,6 +83,42 @@ struct RenderResult {
   std::vector<FrameRecord> log;
   std::optional<std::filesystem::path> png;
 };
+
+/// The HUD's text colour: white while the device is ok, amber when its data is stale, red when it
+/// is lost or failed.
+std::array<std::uint8_t, 4> hud_colour(DeviceState s) {
+  switch (s) {
+    case DeviceState::ok: return {235, 235, 235, 255};
+    case DeviceState::stale: return {255, 200, 64, 255};
+    case DeviceState::lost:
+    case DeviceState::error: return {255, 72, 64, 255};
+  }
+  return {255, 72, 64, 255};
+}
+
+/// The status line as the HUD shows it in a w × h framebuffer: whole where it fits, else broken at
+/// its " | " separators into as few lines as fit (a narrow window still shows the device state).
+std::string wrap_status(const std::string& line, int w, int h, const render::TextStyle& style) {
+  if (render::text_fits(line, w, h, style)) return line;
+  static constexpr std::string_view kSep = " | ";
+  std::string out, row;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t sep = line.find(kSep, start);
+    const std::string_view part =
+        std::string_view(line).substr(start, sep == std::string::npos ? std::string::npos : sep - start);
+    std::string longer = row.empty() ? std::string(part) : row + std::string(kSep) + std::string(part);
+    if (!row.empty() && !render::text_fits(longer, w, h, style)) {
+      out += row + "\n";
+      row = std::string(part);
+    } else {
+      row = std::move(longer);
+    }
+    if (sep == std::string::npos) break;
+    start = sep + kSep.size();
+  }
+  return out + row;
+}
 
 render::Overlay overlay_from(const Snapshot& snap, double proxy_radius_m) {
   render::Overlay o;
@@ -98,6 +166,16 @@ void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, Tr
       res.error = r.error().message;
     }
   }
+  // The status line over the scene, in a window only (a headless frame is an image of the scene).
+  std::optional<render::TextOverlay> hud;
+  if (res.error.empty() && window && opt.hud) {
+    auto t = render::TextOverlay::create();
+    if (t) {
+      hud.emplace(std::move(t).value());
+    } else {
+      res.error = t.error().message;
+    }
+  }
   shared.ready.store(true, std::memory_order_release);
   if (!res.error.empty()) return;
 
@@ -127,6 +205,22 @@ void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, Tr
   std::array<std::optional<render::RenderTarget>, kScaleSteps> reduced;  // per resolution step, made on first use
   std::uint64_t holding_frames = 0;
   std::int64_t last_start = -1;
+  // The window's status (HUD and title), composed here from what this thread has: the newest
+  // snapshot, its own frame count and clock. Rates are refreshed twice a second; a change of device
+  // state shows at once (with the rates of the last refresh).
+  StatusMeter meter(loop_start);
+  StatusFigures shown;
+  std::string status_text, hud_text;  // hud_text: status_text wrapped for the window's width
+  int hud_w = 0, hud_h = 0;            // the size hud_text was wrapped for
+  render::TextStyle hud_style;
+  std::int64_t next_status = loop_start + kStatusPeriodNs;
+  auto show_status = [&](const StatusFigures& f) {
+    shown = f;
+    status_text = format_status_line(f);
+    hud_w = hud_h = 0;  // wrap again
+    hud_style.colour = hud_colour(f.device);
+    window->set_title("Tactus \u2014 " + status_text);
+  };
   res.adaptive.enabled = opt.adaptive;
   while (!shared.stop.load(std::memory_order_acquire)) {
     if (opt.render_stall_ms > 0 && !stalled_once &&
@@ -154,6 +248,18 @@ void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, Tr
     const std::int64_t t0 = clock.now_ns();
     last_start = t0;
     const Snapshot& snap = from_haptics.read();
+    if (window) {
+      if (t0 >= next_status) {
+        show_status(meter.next(t0, snap, res.frames));
+        next_status = t0 + kStatusPeriodNs;
+      } else if (!status_text.empty() && snap.device_state != shown.device) {
+        StatusFigures f = shown;
+        f.force_n = norm(snap.force_n);
+        f.contacts = snap.contacts;
+        f.device = snap.device_state;
+        show_status(f);
+      }
+    }
     const int out_w = window ? window->width() : opt.width;
     const int out_h = window ? window->height() : opt.height;
     const std::uint32_t out_fbo = window ? 0u : headless->target().framebuffer();
@@ -183,6 +289,15 @@ void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, Tr
     if (!drawn) {
       if (window) window->bind(); else headless->bind();
       draw_frame(snap, out_w, out_h);
+    }
+    // At the output resolution, after any scaled-up blit, so the text stays sharp.
+    if (hud) {
+      if (hud_w != out_w || hud_h != out_h) {
+        hud_text = wrap_status(status_text, out_w, out_h, hud_style);
+        hud_w = out_w;
+        hud_h = out_h;
+      }
+      hud->draw(hud_text, out_w, out_h, hud_style);
     }
     // Presented: headless when the GL work is done; a window when the swap is done and the GL
     // work behind it has finished (glFinish after the swap).
@@ -226,7 +341,14 @@ void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, Tr
     const int w = window ? window->width() : opt.width;
     const int h = window ? window->height() : opt.height;
     if (window) window->bind(); else headless->bind();
-    draw_frame(from_haptics.read(), w, h);
+    const Snapshot& snap = from_haptics.read();
+    draw_frame(snap, w, h);
+    if (hud) {
+      // The frame as the user saw it, with the status line; a run too short for one refresh gets
+      // one over the whole run.
+      if (status_text.empty()) show_status(meter.next(clock.now_ns(), snap, res.frames));
+      hud->draw(wrap_status(status_text, w, h, hud_style), w, h, hud_style);
+    }
     const render::Image img = render::read_framebuffer(w, h);
     const auto path = opt.out_dir / "frame.png";
     if (auto st = render::write_png(path, img); st) {
@@ -238,6 +360,13 @@ void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, Tr
 }
 
 }  // namespace
+
+std::string format_status_line(const StatusFigures& f) {
+  char line[256];
+  std::snprintf(line, sizeof line, "haptic %6.1f Hz | render %5.1f Hz | force %5.2f N | contacts %u | device %s",
+                f.haptic_hz, f.render_hz, f.force_n, f.contacts, state_name_of(f.device));
+  return line;
+}
 
 Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, const SessionOptions& opt, Clock& clock,
                                   const std::atomic<bool>& stop) {
@@ -289,9 +418,8 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
 
   const std::int64_t t_start = clock.now_ns();
   const auto end_ns = opt.duration_s > 0 ? t_start + static_cast<std::int64_t>(opt.duration_s * 1e9) : INT64_MAX;
-  std::int64_t next_status = t_start + 500'000'000;
-  std::uint64_t last_seq = 0, last_frames = 0;
-  std::int64_t last_status_t = t_start;
+  std::int64_t next_status = t_start + kStatusPeriodNs;
+  StatusMeter meter(t_start);
   std::int64_t next_reconnect = 0;
   while (!stop.load(std::memory_order_acquire) && clock.now_ns() < end_ns &&
          !shared.window_closed.load(std::memory_order_acquire)) {
@@ -304,17 +432,8 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
       next_reconnect = now + 200'000'000;
     }
     if (opt.status_line && now >= next_status) {
-      const std::uint64_t frames = shared.frames.load(std::memory_order_relaxed);
-      const double dt = static_cast<double>(now - last_status_t) / 1e9;
-      char line[256];
-      std::snprintf(line, sizeof line, "haptic %6.1f Hz | render %5.1f Hz | force %5.2f N | contacts %u | device %s",
-                    static_cast<double>(s.seq - last_seq) / dt, static_cast<double>(frames - last_frames) / dt,
-                    norm(s.force_n), s.contacts, state_name_of(s.device_state));
-      opt.status_line(line);
-      last_seq = s.seq;
-      last_frames = frames;
-      last_status_t = now;
-      next_status = now + 500'000'000;
+      opt.status_line(format_status_line(meter.next(now, s, shared.frames.load(std::memory_order_relaxed))));
+      next_status = now + kStatusPeriodNs;
     }
   }
   haptic_thread.stop();

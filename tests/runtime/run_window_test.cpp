@@ -1,8 +1,9 @@
 // `tactus run --window` end to end on a private Xvfb display (GLX on Mesa llvmpipe): the session
 // opens a GLFW window, shows the demo, paces itself where the swap does not wait for vsync, stamps
-// motion-to-photon after the swap, and writes the report and the last frame; closing the window (the
-// window manager's WM_DELETE_WINDOW) ends an open-ended run cleanly with every file complete.
-// Skips only when the Xvfb binary is absent.
+// motion-to-photon after the swap, and writes the report and the last frame; the status line is in
+// the window title and drawn over the scene (also in the last frame) unless --no-hud; closing the
+// window (the window manager's WM_DELETE_WINDOW) ends an open-ended run cleanly with every file
+// complete. Skips only when the Xvfb binary is absent.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -11,7 +12,9 @@
 #include <stb/stb_image.h>
 
 #include <X11/Xlib.h>
+#include <X11/Xatom.h>
 #include <X11/Xutil.h>
+#include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -35,22 +38,118 @@ using tactus::render::test::XvfbServer;
 
 extern "C" char** environ;
 
-/// A top-level window of the X display named `name`, or 0.
-::Window find_window(::Display* d, const char* name) {
+/// The window's title as a window manager reads it: _NET_WM_NAME (UTF-8, what GLFW sets), else
+/// WM_NAME. Empty when it has none (or the window is gone).
+std::string window_title(::Display* d, ::Window w) {
+  const Atom net_wm_name = XInternAtom(d, "_NET_WM_NAME", False);
+  const Atom utf8 = XInternAtom(d, "UTF8_STRING", False);
+  Atom type = 0;
+  int format = 0;
+  unsigned long items = 0, after = 0;
+  unsigned char* data = nullptr;
+  std::string title;
+  if (XGetWindowProperty(d, w, net_wm_name, 0, 1024, False, utf8, &type, &format, &items, &after, &data) == Success &&
+      data != nullptr) {
+    if (type == utf8 && format == 8) title.assign(reinterpret_cast<const char*>(data), items);
+    XFree(data);
+  }
+  if (title.empty()) {
+    char* name = nullptr;
+    if (XFetchName(d, w, &name) != 0 && name != nullptr) {
+      title = name;
+      XFree(name);
+    }
+  }
+  return title;
+}
+
+/// A top-level window of the X display whose title starts with `prefix`, or 0 (and its title).
+::Window find_window(::Display* d, const std::string& prefix, std::string* title_out = nullptr) {
   ::Window root_ret = 0, parent = 0;
   ::Window* children = nullptr;
   unsigned int n = 0;
   ::Window found = 0;
   if (XQueryTree(d, DefaultRootWindow(d), &root_ret, &parent, &children, &n) == 0) return 0;
   for (unsigned int i = 0; i < n && found == 0; ++i) {
-    char* title = nullptr;
-    if (XFetchName(d, children[i], &title) != 0 && title != nullptr) {
-      if (std::strcmp(title, name) == 0) found = children[i];
-      XFree(title);
+    const std::string title = window_title(d, children[i]);
+    if (title.rfind(prefix, 0) == 0) {
+      found = children[i];
+      if (title_out != nullptr) *title_out = title;
     }
   }
   if (children != nullptr) XFree(children);
   return found;
+}
+
+/// Windows come and go while a test looks at them (the run ends): a request about one that is gone
+/// is an X error, which by default ends the process. Ignore them; the calls above then find nothing.
+int ignore_x_errors(::Display*, XErrorEvent*) { return 0; }
+
+/// Starts the tactus executable with `args`, its stdout and stderr going to `log`.
+pid_t spawn_tactus(std::vector<std::string> args, const std::string& log) {
+  args.insert(args.begin(), TACTUS_EXE);
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
+  pid_t pid = 0;
+  const int rc = ::posix_spawn(&pid, TACTUS_EXE, &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  return rc == 0 ? pid : -1;
+}
+
+/// Every distinct title the window starting with "Tactus" had while `pid` ran, and its exit status
+/// (−1: still running after `timeout`, then killed).
+struct Watched {
+  std::vector<std::string> titles;
+  int status = -1;
+};
+Watched watch_titles(::Display* d, pid_t pid, std::chrono::milliseconds timeout) {
+  Watched out;
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    std::string title;
+    if (find_window(d, "Tactus", &title) != 0 && (out.titles.empty() || out.titles.back() != title))
+      out.titles.push_back(title);
+    int st = 0;
+    if (::waitpid(pid, &st, WNOHANG) == pid) {
+      out.status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+      return out;
+    }
+    if (std::chrono::steady_clock::now() > deadline) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &st, 0);
+      return out;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  }
+}
+
+/// Pixels of the top-left 160 × 40 of an RGB image that are bright (every channel ≥ 200: HUD glyphs;
+/// the demo scene has only black background there), and those that are neither bright nor dark.
+struct Corner {
+  int bright = 0;
+  int mid = 0;
+};
+Corner top_left(const unsigned char* px, int w, int h) {
+  Corner c;
+  for (int y = 0; y < std::min(h, 40); ++y)
+    for (int x = 0; x < std::min(w, 160); ++x) {
+      const unsigned char* p =
+          px + (static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)) * 3;
+      const int lo = std::min({p[0], p[1], p[2]}), hi = std::max({p[0], p[1], p[2]});
+      if (lo >= 200) ++c.bright;
+      else if (hi > 60) ++c.mid;
+    }
+  return c;
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
 }
 
 /// What a window manager sends when the user clicks the close button.
@@ -89,15 +188,32 @@ TEST(RunWindow, DemoInAWindowIsPacedPresentedAndWritesItsReport) {
   const std::string err = server.start(*xvfb);
   ASSERT_TRUE(err.empty()) << "cannot start Xvfb: " << err;
 
+  ::Display* d = XOpenDisplay(nullptr);
+  ASSERT_NE(d, nullptr) << "cannot open the Xvfb display";
+  XSetErrorHandler(ignore_x_errors);
+
   const auto out = std::filesystem::temp_directory_path() / ("tactus_run_window_" + std::to_string(::getpid()));
   std::filesystem::remove_all(out);
-  const std::string cmd = std::string(TACTUS_EXE) + " run --sim --window --duration 3 --width 320 --height 240 --out " +
-                          out.string() + " --json " + (out / "run.json").string() + " > " + (out.string() + ".log") +
-                          " 2>&1";
-  const int st = std::system(cmd.c_str());
-  std::ifstream log(out.string() + ".log");
-  const std::string log_text((std::istreambuf_iterator<char>(log)), {});
-  ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << log_text;
+  const std::string log_path = out.string() + ".log";
+  const pid_t pid = spawn_tactus({"run", "--sim", "--window", "--duration", "3", "--width", "320", "--height", "240",
+                                  "--out", out.string(), "--json", (out / "run.json").string()},
+                                 log_path);
+  ASSERT_GT(pid, 0) << "cannot start " << TACTUS_EXE;
+  const Watched watched = watch_titles(d, pid, std::chrono::seconds(60));
+  XCloseDisplay(d);
+  const std::string log_text = read_text(log_path);
+  ASSERT_EQ(watched.status, 0) << log_text;
+
+  // The status line reaches the window title while the run goes on (twice a second).
+  std::string titles;
+  bool status_title = false;
+  for (const auto& t : watched.titles) {
+    titles += "'" + t + "' ";
+    if (t.rfind("Tactus \u2014 haptic ", 0) == 0 && t.find("Hz") != std::string::npos &&
+        t.find("device ok") != std::string::npos)
+      status_title = true;
+  }
+  EXPECT_TRUE(status_title) << "titles seen: " << titles;
 
   std::ifstream jf(out / "run.json");
   ASSERT_TRUE(jf.good()) << log_text;
@@ -120,9 +236,50 @@ TEST(RunWindow, DemoInAWindowIsPacedPresentedAndWritesItsReport) {
   const unsigned char* c = px + ((h / 2) * w + w / 2) * 3;
   EXPECT_GT(c[0], 80) << "the red demo sphere in the middle of the window";
   EXPECT_GT(c[0], 2 * c[1]);
+  // The last frame is what the window showed: the status line's glyphs, bright on the dark box in
+  // the top-left corner (and nothing in between: legible).
+  const Corner corner = top_left(px, w, h);
+  EXPECT_GE(corner.bright, 150) << "HUD text pixels in the top-left corner";
+  EXPECT_LE(corner.mid, corner.bright / 4) << "glyphs on a dark box, not a blur";
   stbi_image_free(px);
   std::filesystem::remove_all(out);
-  std::filesystem::remove(out.string() + ".log");
+  std::filesystem::remove(log_path);
+}
+
+TEST(RunWindow, NoHudLeavesTheSceneAloneAndKeepsTheStatusInTheTitle) {
+  const auto xvfb = find_xvfb();
+  if (!xvfb) GTEST_SKIP() << "Xvfb is not installed (scripts/install-deps.sh installs it)";
+  XvfbServer server;
+  const std::string err = server.start(*xvfb);
+  ASSERT_TRUE(err.empty()) << "cannot start Xvfb: " << err;
+  ::Display* d = XOpenDisplay(nullptr);
+  ASSERT_NE(d, nullptr) << "cannot open the Xvfb display";
+  XSetErrorHandler(ignore_x_errors);
+
+  const auto out = std::filesystem::temp_directory_path() / ("tactus_run_nohud_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(out);
+  const std::string log_path = out.string() + ".log";
+  const pid_t pid = spawn_tactus({"run", "--sim", "--window", "--no-hud", "--duration", "2", "--width", "320",
+                                  "--height", "240", "--out", out.string()},
+                                 log_path);
+  ASSERT_GT(pid, 0) << "cannot start " << TACTUS_EXE;
+  const Watched watched = watch_titles(d, pid, std::chrono::seconds(60));
+  XCloseDisplay(d);
+  ASSERT_EQ(watched.status, 0) << read_text(log_path);
+  bool status_title = false;
+  for (const auto& t : watched.titles) status_title = status_title || t.find("haptic") != std::string::npos;
+  EXPECT_TRUE(status_title) << "the title carries the status line with --no-hud too";
+
+  int w = 0, h = 0, n = 0;
+  unsigned char* px = stbi_load((out / "frame.png").string().c_str(), &w, &h, &n, 3);
+  ASSERT_NE(px, nullptr);
+  const Corner corner = top_left(px, w, h);
+  EXPECT_EQ(corner.bright, 0) << "no HUD text over the scene";
+  const unsigned char* c = px + ((h / 2) * w + w / 2) * 3;
+  EXPECT_GT(c[0], 80) << "the demo sphere is drawn as before";
+  stbi_image_free(px);
+  std::filesystem::remove_all(out);
+  std::filesystem::remove(log_path);
 }
 
 TEST(RunWindow, ClosingTheWindowEndsTheRunWithEveryFileComplete) {
@@ -133,6 +290,7 @@ TEST(RunWindow, ClosingTheWindowEndsTheRunWithEveryFileComplete) {
   ASSERT_TRUE(err.empty()) << "cannot start Xvfb: " << err;
   ::Display* d = XOpenDisplay(nullptr);
   ASSERT_NE(d, nullptr) << "cannot open the Xvfb display";
+  XSetErrorHandler(ignore_x_errors);
 
   const auto out = std::filesystem::temp_directory_path() / ("tactus_run_close_" + std::to_string(::getpid()));
   std::filesystem::remove_all(out);
@@ -149,7 +307,7 @@ TEST(RunWindow, ClosingTheWindowEndsTheRunWithEveryFileComplete) {
   ::Window w = 0;
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
   while (w == 0 && std::chrono::steady_clock::now() < until) {
-    w = find_window(d, "Tactus");
+    w = find_window(d, "Tactus");  // "Tactus", then "Tactus — <status>"
     if (w == 0) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   if (w == 0) {

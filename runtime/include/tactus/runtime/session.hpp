@@ -46,6 +46,9 @@ struct SessionOptions {
   std::int64_t watchdog_ns = 5'000'000;  // a tick running longer than this gets its force zeroed
   bool record_ticks = false;        // keep a per-tick record (for --csv / traces)
   std::function<void(const std::string&)> status_line;  // called ~2×/s with a human status line
+  /// In a window, draw the status line over the scene (top-left, also in the final frame.png); the
+  /// window title carries it either way. Headless frames never carry it.
+  bool hud = true;
   /// Fault injection: the render loop stalls for `render_stall_ms` once, `render_stall_at_s` after
   /// it starts (tests and `tactus latency --stall-render`).
   double render_stall_at_s = 0.0;
@@ -126,6 +129,18 @@ struct SessionDevices {
   /// thread only while the device is neither lost nor failed (the haptic thread owns its transport).
   std::function<Vec3()> truth;
 };
+
+/// What the status line shows: the terminal line of `tactus run` and the window's HUD and title.
+struct StatusFigures {
+  double haptic_hz = 0.0;    // haptic ticks per second over the last interval
+  double render_hz = 0.0;    // frames per second over the last interval
+  double force_n = 0.0;      // |force| sent in the newest snapshot
+  std::uint32_t contacts = 0;
+  DeviceState device = DeviceState::ok;
+};
+/// "haptic 1000.0 Hz | render  60.0 Hz | force  0.42 N | contacts 1 | device ok" (LOST, ERROR in
+/// capitals): one wording wherever the status is shown; numbers padded so the line keeps its width.
+[[nodiscard]] std::string format_status_line(const StatusFigures& f);
 
 /// Runs until options.duration_s elapsed or `stop` is set. Blocking.
 [[nodiscard]] Result<SessionReport> run_session(const Scene& scene, SessionDevices devices,

@@ -609,26 +609,31 @@ bool TriangleBvh<T>::sweep_cached(const V3<T>& p, const V3<T>& d, T radius, Swee
                                   T margin, bool long_from_cache) const noexcept {
   if (nodes_.empty()) return false;
   const T len = length(d);
-  if (!(len * 2 <= margin)) {
-    if (long_from_cache) return sweep_long_cached(p, d, len, radius, hit, cache, margin);
-    ++cache.walks;
-    return sweep(p, d, radius, hit);
-  }
-  T shift = cache.radius == radius ? length(p - cache.centre) : std::numeric_limits<T>::infinity();
-  if (!(shift + len <= cache.margin)) {
-    // Centre the new cache on the motion: it serves every later motion within margin of it.
-    const V3<T> c = p + d * T(0.5);
-    if (!fill_cache(cache, c, radius, margin) || !(length(p - cache.centre) + len <= cache.margin)) {
+  const V3<T> q = p + d;
+  // The farthest any point of the motion gets from c (distance from c is convex along the
+  // segment, so it is the farther end).
+  const auto bound = [&p, &q](const V3<T>& c) noexcept { return std::max(length(p - c), length(q - c)); };
+  T limit = cache.radius == radius ? bound(cache.centre) : std::numeric_limits<T>::infinity();
+  if (!(limit <= cache.margin)) {
+    // Short motions get a cache centred on them; longer ones mostly touch something near their
+    // start, or nothing (a cache centred on a long motion serves little after it).
+    if (!(len * 2 <= margin)) {
+      if (long_from_cache) return sweep_long_cached(p, d, len, radius, hit, cache, margin);
+      ++cache.walks;
+      return sweep(p, d, radius, hit);
+    }
+    // Centre the new cache on the motion: it also serves the later motions within margin of it.
+    if (!fill_cache(cache, p + d * T(0.5), radius, margin) || !(bound(cache.centre) <= cache.margin)) {
       ++cache.walks;  // overflow, or rounding
       return sweep(p, d, radius, hit);
     }
-    shift = length(p - cache.centre);
+    limit = bound(cache.centre);
   }
   ++cache.served;
-  // A triangle outside the cache is farther than radius + margin from the centre, so farther than
-  // radius + |d| (+ slack) from p; one inside it can be touched only if its clearance from the
-  // centre is at most |p - centre| + |d|.
-  const T limit = shift + len;
+  // Every point of the motion is within `limit` <= margin of the centre. A triangle outside the
+  // cache is farther than radius + margin from the centre, so farther than radius (+ slack)
+  // from the motion; one inside it can be touched only if its clearance from the centre is at
+  // most `limit`. This holds for a motion of any length.
   bool found = false;
   std::uint32_t best = 0;
   for (std::uint32_t k = 0; k < cache.count; ++k) {
@@ -646,8 +651,8 @@ bool TriangleBvh<T>::sweep_long_cached(const V3<T>& p, const V3<T>& d, T len, T 
   // facet after leaving a convex edge): a triangle outside the cache is farther than radius +
   // cache.margin from its centre, so it cannot be touched before the motion has covered
   // cache.margin - |p - centre|; one inside with clearance c not before c - |p - centre|. A hit
-  // among the cached triangles inside that stretch is therefore the full walk's answer;
-  // anything else goes to the full walk.
+  // among the cached triangles inside that stretch is therefore the full walk's answer, and so
+  // is no hit when the stretch covers the whole motion; anything else goes to the full walk.
   T shift = cache.radius == radius ? length(p - cache.centre) : std::numeric_limits<T>::infinity();
   if (!(shift <= cache.margin * T(0.5))) {
     if (!fill_cache(cache, p, radius, margin) || !(length(p - cache.centre) <= cache.margin * T(0.5))) {
@@ -665,10 +670,11 @@ bool TriangleBvh<T>::sweep_long_cached(const V3<T>& p, const V3<T>& d, T len, T 
     if (e.clearance > shift + std::min(h.toi * len, reach)) break;
     test_one(e.packed, p, d, radius, h, found, best);
   }
-  if (found && h.toi * len <= reach) {
+  // A hit inside the stretch, or no hit at all when the stretch is the whole motion.
+  if (found ? h.toi * len <= reach : len <= reach) {
     ++cache.served;
-    hit = h;
-    return true;
+    if (found) hit = h;
+    return found;
   }
   ++cache.walks;
   return sweep(p, d, radius, hit);

@@ -69,9 +69,9 @@ struct BvhStats {
 /// previous ones were (the proxy moves a fraction of a millimetre per tick). Filled by
 /// TriangleBvh::sweep_cached() from one sphere query: every triangle whose distance from `centre`
 /// is within radius + margin, with a lower bound on that distance minus the radius (its
-/// clearance), sorted by clearance. A sweep from p by d with |p - centre| + |d| <= margin can only
-/// touch a triangle whose clearance is at most |p - centre| + |d|, so it tests that prefix and
-/// nothing else. Fixed capacity; it lives with the caller (one per object and proxy), is filled
+/// clearance), sorted by clearance. A sweep from p by d that stays within L <= margin of the
+/// centre (L = the larger of |p - centre| and |p + d - centre|) can only touch a triangle whose
+/// clearance is at most L, so it tests that prefix and nothing else. Fixed capacity; it lives with the caller (one per object and proxy), is filled
 /// inside the tick without allocating, and a sweep it cannot serve falls back to the full walk.
 template <class T>
 struct SweepCache {
@@ -114,7 +114,7 @@ class TriangleBvh {
   bool sweep(const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>& hit) const noexcept;
   /// Same result as sweep() (bit for bit), served from `cache` when the motion stays within
   /// `margin` of the cache's centre (refilled around the motion otherwise). Motions longer than
-  /// margin / 2 and fills that overflow the cache go to sweep().
+  /// margin / 2 that the cache does not hold and fills that overflow the cache go to sweep().
   /// `long_from_cache` = false sends every long motion straight to sweep() (for motions not
   /// expected to touch anything near their start, whose refill would be wasted).
   bool sweep_cached(const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>& hit, SweepCache<T>& cache,

@@ -5,7 +5,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <limits>
+#include <thread>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -236,9 +238,57 @@ class Builder {
     nodes_.emplace_back();
     nodes_[node].index = first_child;
     nodes_[node].count = 0;
+    if (spawn_at_least > 0 && end - mid >= spawn_at_least && mid - begin >= spawn_at_least) {
+      build_in_parallel(first_child, begin, mid, end, level, lb, lc, rb, rc);
+      return;
+    }
     build(first_child, begin, mid, level + 1, lb, lc);
     build(first_child + 1, mid, end, level + 1, rb, rc);
   }
+
+  // The right subtree on a second thread, into nodes of its own (the same tree as a serial
+  // build: the primitives it partitions are its own range); appended after the left one.
+  void build_in_parallel(std::uint32_t first_child, std::size_t begin, std::size_t mid, std::size_t end, int level,
+                         const FBox& lb, const FBox& lc, const FBox& rb, const FBox& rc) {
+    std::vector<BvhNode> right_nodes;
+    right_nodes.reserve((end - mid) / 2 + 1);
+    right_nodes.emplace_back();
+    Builder right(prims_, right_nodes);
+    std::exception_ptr failure;
+    std::thread worker([&] {
+      try {
+        right.build(0, mid, end, level + 1, rb, rc);
+      } catch (...) {
+        failure = std::current_exception();
+      }
+    });
+    spawn_at_least = 0;  // one split in parallel is what two cores need
+    try {
+      build(first_child, begin, mid, level + 1, lb, lc);
+    } catch (...) {
+      worker.join();
+      throw;
+    }
+    worker.join();
+    if (failure) std::rethrow_exception(failure);
+    // Local node k >= 1 lands at base + k - 1; local node 0 is the right child itself.
+    const auto base = static_cast<std::uint32_t>(nodes_.size());
+    const auto place = [base](BvhNode n) {
+      if (n.count == 0) n.index = base + n.index - 1;
+      return n;
+    };
+    nodes_[first_child + 1] = place(right_nodes[0]);
+    for (std::size_t k = 1; k < right_nodes.size(); ++k) nodes_.push_back(place(right_nodes[k]));
+    depth = std::max(depth, right.depth);
+    leaves += right.leaves;
+  }
+
+ public:
+  /// Build the two subtrees of the first split with both halves at least this large on two
+  /// threads (0: serial).
+  std::size_t spawn_at_least = 0;
+
+ private:
 
   std::vector<BuildPrim>& prims_;
   std::vector<BvhNode>& nodes_;
@@ -415,40 +465,65 @@ template <class T>
 TriangleBvh<T> TriangleBvh<T>::build(const std::vector<Vec3>& positions, const std::vector<std::uint32_t>& indices) {
   const auto t0 = std::chrono::steady_clock::now();
   TriangleBvh<T> bvh;
-  std::vector<BuildPrim> prims;
   const std::size_t tri_count = indices.size() / 3;
-  prims.reserve(tri_count);
-  double max_coord = 0.0;
-  double max_edge = 0.0;
-  for (std::size_t t = 0; t < tri_count; ++t) {
-    const auto i0 = indices[3 * t], i1 = indices[3 * t + 1], i2 = indices[3 * t + 2];
-    if (i0 >= positions.size() || i1 >= positions.size() || i2 >= positions.size()) {
-      ++bvh.stats_.dropped_degenerate;
-      continue;
+  // Build records, made on two threads for large meshes: each half into its own part of the
+  // array, the second half then moved down behind the first (the order of a serial pass).
+  std::vector<BuildPrim> prims(tri_count);
+  struct Part {
+    std::size_t begin = 0, end = 0, kept = 0, dropped = 0;
+    double max_coord = 0.0, max_edge2 = 0.0;
+  };
+  const auto prepare = [&](Part& part) noexcept {
+    BuildPrim* out = prims.data() + part.begin;
+    for (std::size_t t = part.begin; t < part.end; ++t) {
+      const auto i0 = indices[3 * t], i1 = indices[3 * t + 1], i2 = indices[3 * t + 2];
+      if (i0 >= positions.size() || i1 >= positions.size() || i2 >= positions.size()) {
+        ++part.dropped;
+        continue;
+      }
+      const Vec3 a = positions[i0], b = positions[i1], c = positions[i2];
+      const Vec3 nrm = cross(b - a, c - a);
+      const double len2 = dot(nrm, nrm);
+      const double scale2 = std::max({dot(b - a, b - a), dot(c - a, c - a), dot(c - b, c - b)});
+      // Zero-area (or needle-thin: |n| <= 1e-12 · longest edge²) triangles add no surface; their
+      // edges belong to neighbours.
+      if (!is_finite(a) || !is_finite(b) || !is_finite(c) || !(len2 > 1e-24 * scale2 * scale2) || !(len2 > 0)) {
+        ++part.dropped;
+        continue;
+      }
+      BuildPrim& bp = *out++;
+      bp.lo.v[0] = round_down(std::min({a.x, b.x, c.x}));
+      bp.lo.v[1] = round_down(std::min({a.y, b.y, c.y}));
+      bp.lo.v[2] = round_down(std::min({a.z, b.z, c.z}));
+      bp.hi.v[0] = round_up(std::max({a.x, b.x, c.x}));
+      bp.hi.v[1] = round_up(std::max({a.y, b.y, c.y}));
+      bp.hi.v[2] = round_up(std::max({a.z, b.z, c.z}));
+      bp.hi.v[3] = 0.0f;
+      const auto source = static_cast<std::uint32_t>(t);
+      std::memcpy(&bp.lo.v[3], &source, sizeof source);
+      part.max_edge2 = std::max(part.max_edge2, scale2);
+      for (const Vec3& v : {a, b, c}) {
+        part.max_coord = std::max({part.max_coord, std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+      }
+      ++part.kept;
     }
-    const Vec3 a = positions[i0], b = positions[i1], c = positions[i2];
-    const Vec3 nrm = cross(b - a, c - a);
-    const double len = norm(nrm);
-    const double scale = std::max({norm(b - a), norm(c - a), norm(c - b)});
-    // Zero-area (or needle-thin) triangles add no surface; their edges belong to neighbours.
-    if (!is_finite(a) || !is_finite(b) || !is_finite(c) || !(len > 1e-12 * scale * scale) || !(len > 0)) {
-      ++bvh.stats_.dropped_degenerate;
-      continue;
-    }
-    BuildPrim bp;
-    bp.lo.v[0] = round_down(std::min({a.x, b.x, c.x}));
-    bp.lo.v[1] = round_down(std::min({a.y, b.y, c.y}));
-    bp.lo.v[2] = round_down(std::min({a.z, b.z, c.z}));
-    bp.hi.v[0] = round_up(std::max({a.x, b.x, c.x}));
-    bp.hi.v[1] = round_up(std::max({a.y, b.y, c.y}));
-    bp.hi.v[2] = round_up(std::max({a.z, b.z, c.z}));
-    bp.hi.v[3] = 0.0f;
-    const auto source = static_cast<std::uint32_t>(t);
-    std::memcpy(&bp.lo.v[3], &source, sizeof source);
-    max_edge = std::max(max_edge, scale);
-    for (const Vec3& v : {a, b, c}) max_coord = std::max({max_coord, std::abs(v.x), std::abs(v.y), std::abs(v.z)});
-    prims.push_back(bp);
+  };
+  Part parts[2];
+  parts[0].end = tri_count;
+  if (tri_count >= 32768 && std::thread::hardware_concurrency() >= 2) {
+    parts[0].end = parts[1].begin = tri_count / 2;
+    parts[1].end = tri_count;
+    std::thread worker([&] { prepare(parts[1]); });
+    prepare(parts[0]);
+    worker.join();
+    std::memmove(prims.data() + parts[0].kept, prims.data() + parts[1].begin, parts[1].kept * sizeof(BuildPrim));
+  } else {
+    prepare(parts[0]);
   }
+  prims.resize(parts[0].kept + parts[1].kept);
+  bvh.stats_.dropped_degenerate = parts[0].dropped + parts[1].dropped;
+  const double max_coord = std::max(parts[0].max_coord, parts[1].max_coord);
+  const double max_edge = std::sqrt(std::max(parts[0].max_edge2, parts[1].max_edge2));
   const double eps = static_cast<double>(std::numeric_limits<T>::epsilon());
   bvh.tol_ = static_cast<T>(std::max(16.0 * eps * max_coord, 1e-12));
   bvh.margin_ = static_cast<float>(64.0 * static_cast<double>(std::numeric_limits<float>::epsilon()) * max_coord + 1e-9);
@@ -456,16 +531,28 @@ TriangleBvh<T> TriangleBvh<T>::build(const std::vector<Vec3>& positions, const s
     bvh.nodes_.reserve(prims.size());  // about 0.6 per triangle are used; untouched capacity costs no memory
     bvh.nodes_.emplace_back();
     Builder builder(prims, bvh.nodes_);
+    // Two threads from 32k triangles on (setup code, the machine's second core).
+    const bool two_threads = prims.size() >= 32768 && std::thread::hardware_concurrency() >= 2;
+    if (two_threads) builder.spawn_at_least = 8192;
     builder.build_root();
     bvh.stats_.depth = builder.depth;
     bvh.stats_.leaves = builder.leaves;
-    bvh.tris_.reserve(prims.size());
+    bvh.tris_.resize(prims.size());
     bvh.source_index_.resize(prims.size());
-    for (std::size_t i = 0; i < prims.size(); ++i) {
-      const std::uint32_t t = prim_source(prims[i]);
-      const Vec3 a = positions[indices[3 * t]], b = positions[indices[3 * t + 1]], c = positions[indices[3 * t + 2]];
-      bvh.tris_.push_back({to_v3<T>(a), to_v3<T>(b - a), to_v3<T>(c - a), to_v3<T>(normalized(cross(b - a, c - a)))});
-      bvh.source_index_[i] = t;
+    const auto pack = [&](std::size_t begin, std::size_t end) noexcept {
+      for (std::size_t i = begin; i < end; ++i) {
+        const std::uint32_t t = prim_source(prims[i]);
+        const Vec3 a = positions[indices[3 * t]], b = positions[indices[3 * t + 1]], c = positions[indices[3 * t + 2]];
+        bvh.tris_[i] = {to_v3<T>(a), to_v3<T>(b - a), to_v3<T>(c - a), to_v3<T>(normalized(cross(b - a, c - a)))};
+        bvh.source_index_[i] = t;
+      }
+    };
+    if (two_threads) {
+      std::thread worker([&] { pack(prims.size() / 2, prims.size()); });
+      pack(0, prims.size() / 2);
+      worker.join();
+    } else {
+      pack(0, prims.size());
     }
   }
   // Cached clearances and the sweep's own acceptance (within radius + tol, a point proxy's

@@ -123,6 +123,66 @@ void bvh_matches_brute_force() {
 TEST(TriangleBvh, SweepAndClosestMatchBruteForceDouble) { bvh_matches_brute_force<double>(); }
 TEST(TriangleBvh, SweepAndClosestMatchBruteForceFloat) { bvh_matches_brute_force<float>(); }
 
+// From 32,768 triangles on the build runs on two threads (records in two halves, the first
+// split's subtrees side by side, the packing in two halves): the hierarchy must still hold every
+// kept triangle exactly once, each box must hold its children, and the queries must agree with
+// brute force.
+TEST(TriangleBvh, TwoThreadBuildHoldsEveryTriangleOnceAndMatchesBruteForce) {
+  Mesh m = make_torus(0.5, 0.15, 200, 100);
+  const std::size_t n = m.triangle_count();
+  ASSERT_GE(n, 32'768u);
+  // Dropped triangles in both halves of the record pass: zero-area, repeated and out-of-range.
+  m.indices.insert(m.indices.begin() + 300, {0, 1, 1});
+  m.indices.insert(m.indices.end(), {5, 5, 5, 0, 1, 999'999'999});
+  const auto bvh = TriangleBvh<double>::build(m.positions, m.indices);
+  ASSERT_EQ(bvh.stats().triangles, n);
+  EXPECT_EQ(bvh.stats().dropped_degenerate, 3u);
+  const auto& nodes = bvh.nodes();
+  std::vector<int> seen(n, 0);
+  std::vector<std::uint32_t> stack{0};
+  std::size_t visited = 0, leaves = 0;
+  while (!stack.empty()) {
+    const BvhNode& nd = nodes[stack.back()];
+    stack.pop_back();
+    ++visited;
+    if (nd.count > 0) {
+      ++leaves;
+      ASSERT_LE(nd.index + nd.count, n);
+      for (std::uint32_t i = nd.index; i < nd.index + nd.count; ++i) ++seen[i];
+      continue;
+    }
+    ASSERT_LT(nd.index + 1, nodes.size());
+    for (std::uint32_t c : {nd.index, nd.index + 1}) {
+      for (int a = 0; a < 3; ++a) {
+        EXPECT_LE(nd.lo[a], nodes[c].lo[a]);
+        EXPECT_GE(nd.hi[a], nodes[c].hi[a]);
+      }
+      stack.push_back(c);
+    }
+  }
+  EXPECT_EQ(visited, nodes.size()) << "every node reachable from the root, once";
+  EXPECT_EQ(leaves, bvh.stats().leaves);
+  for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(seen[i], 1) << "packed triangle " << i;
+
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> pos(-0.8, 0.8), dir(-0.3, 0.3), rad(0.0, 0.05);
+  int hits = 0;
+  for (int i = 0; i < 400; ++i) {
+    const V3<double> p{pos(rng), pos(rng), pos(rng) * 0.4};
+    const V3<double> d{dir(rng), dir(rng), dir(rng)};
+    const double r = i % 4 == 0 ? 0.0 : rad(rng);
+    SweepHit<double> a, b;
+    const bool ha = bvh.sweep(p, d, r, a), hb = bvh.sweep_brute(p, d, r, b);
+    ASSERT_EQ(ha, hb) << "query " << i;
+    if (ha) {
+      ++hits;
+      EXPECT_EQ(a.toi, b.toi) << "query " << i;
+      EXPECT_EQ(a.triangle, b.triangle) << "query " << i;
+    }
+  }
+  EXPECT_GT(hits, 40);
+}
+
 TEST(TriangleBvh, DropsDegenerateTrianglesAndStaysCompact) {
   Mesh m = make_torus(0.5, 0.15, 607, 111);
   const std::size_t n = m.triangle_count();

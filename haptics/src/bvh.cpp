@@ -8,11 +8,44 @@
 #include <exception>
 #include <limits>
 #include <thread>
+#include <new>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#include <sys/mman.h>
 
 namespace tactus::haptics {
+
+namespace {
+constexpr std::size_t kHugePage = std::size_t{2} << 20;
+std::size_t mapped_size(std::size_t bytes) noexcept { return (bytes + kHugePage - 1) & ~(kHugePage - 1); }
+}  // namespace
+
+void* large_array_allocate(std::size_t bytes) {
+  if (bytes < kHugePage) return ::operator new(bytes);
+  const std::size_t size = mapped_size(bytes);
+  // Map one huge page more than needed and trim both ends to a 2 MiB boundary.
+  void* raw = mmap(nullptr, size + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (raw == MAP_FAILED) throw std::bad_alloc();
+  const auto base = reinterpret_cast<std::uintptr_t>(raw);
+  const std::uintptr_t aligned = (base + kHugePage - 1) & ~static_cast<std::uintptr_t>(kHugePage - 1);
+  if (aligned > base) munmap(raw, aligned - base);
+  const std::size_t tail = (base + size + kHugePage) - (aligned + size);
+  if (tail > 0) munmap(reinterpret_cast<void*>(aligned + size), tail);
+  void* p = reinterpret_cast<void*>(aligned);
+  (void)madvise(p, size, MADV_HUGEPAGE);  // a request: without THP the pages are ordinary ones
+  return p;
+}
+
+void large_array_free(void* p, std::size_t bytes) noexcept {
+  if (p == nullptr) return;
+  if (bytes < kHugePage) {
+    ::operator delete(p);
+    return;
+  }
+  munmap(p, mapped_size(bytes));
+}
+
 namespace {
 
 // Build records: bounds rounded outward in lanes 0..2 (lane 3 of lo holds the source triangle
@@ -98,7 +131,7 @@ float round_up(double v) {
 class Builder {
  public:
   static constexpr int kBins = 16;
-  Builder(std::vector<BuildPrim>& prims, std::vector<BvhNode>& nodes) : prims_(prims), nodes_(nodes) {}
+  Builder(LargeArray<BuildPrim>& prims, LargeArray<BvhNode>& nodes) : prims_(prims), nodes_(nodes) {}
 
   int depth = 0;
   std::size_t leaves = 0;
@@ -250,7 +283,7 @@ class Builder {
   // build: the primitives it partitions are its own range); appended after the left one.
   void build_in_parallel(std::uint32_t first_child, std::size_t begin, std::size_t mid, std::size_t end, int level,
                          const FBox& lb, const FBox& lc, const FBox& rb, const FBox& rc) {
-    std::vector<BvhNode> right_nodes;
+    LargeArray<BvhNode> right_nodes;
     right_nodes.reserve((end - mid) / 2 + 1);
     right_nodes.emplace_back();
     Builder right(prims_, right_nodes);
@@ -290,8 +323,8 @@ class Builder {
 
  private:
 
-  std::vector<BuildPrim>& prims_;
-  std::vector<BvhNode>& nodes_;
+  LargeArray<BuildPrim>& prims_;
+  LargeArray<BvhNode>& nodes_;
 };
 
 /// Entry parameter of the segment p + s·d, s in [0, smax], into the box grown by `grow`;
@@ -468,7 +501,7 @@ TriangleBvh<T> TriangleBvh<T>::build(const std::vector<Vec3>& positions, const s
   const std::size_t tri_count = indices.size() / 3;
   // Build records, made on two threads for large meshes: each half into its own part of the
   // array, the second half then moved down behind the first (the order of a serial pass).
-  std::vector<BuildPrim> prims(tri_count);
+  LargeArray<BuildPrim> prims(tri_count);
   struct Part {
     std::size_t begin = 0, end = 0, kept = 0, dropped = 0;
     double max_coord = 0.0, max_edge2 = 0.0;

@@ -12,12 +12,33 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "tactus/core/vec.hpp"
 #include "tactus/haptics/geometry.hpp"
 
 namespace tactus::haptics {
+
+/// Memory for the hierarchy's large arrays: blocks of 2 MiB and more are mapped on their own,
+/// 2 MiB aligned, with transparent huge pages requested (madvise), so a large mesh's arrays fill
+/// with a few page faults instead of thousands (on a virtual machine each costs microseconds)
+/// and the queries miss the TLB less; smaller blocks come from operator new.
+void* large_array_allocate(std::size_t bytes);
+void large_array_free(void* p, std::size_t bytes) noexcept;
+
+template <class U>
+struct LargeArrayAllocator {
+  using value_type = U;
+  LargeArrayAllocator() noexcept = default;
+  template <class V>
+  LargeArrayAllocator(const LargeArrayAllocator<V>&) noexcept {}  // NOLINT(google-explicit-constructor)
+  [[nodiscard]] U* allocate(std::size_t n) { return static_cast<U*>(large_array_allocate(n * sizeof(U))); }
+  void deallocate(U* p, std::size_t n) noexcept { large_array_free(p, n * sizeof(U)); }
+  friend bool operator==(const LargeArrayAllocator&, const LargeArrayAllocator&) noexcept { return true; }
+};
+template <class U>
+using LargeArray = std::vector<U, LargeArrayAllocator<U>>;
 
 /// 32 bytes. count == 0: internal node whose children are nodes[index] and nodes[index + 1];
 /// otherwise a leaf holding triangles [index, index + count) of the packed array.
@@ -127,7 +148,7 @@ class TriangleBvh {
   [[nodiscard]] const BvhStats& stats() const noexcept { return stats_; }
   [[nodiscard]] T tolerance() const noexcept { return tol_; }
   [[nodiscard]] bool empty() const noexcept { return tris_.empty(); }
-  [[nodiscard]] const std::vector<BvhNode>& nodes() const noexcept { return nodes_; }
+  [[nodiscard]] std::span<const BvhNode> nodes() const noexcept { return nodes_; }
 
  private:
   // Tests packed triangle i; keeps the earliest toi and, on equal toi, the lowest packed index, so
@@ -138,9 +159,9 @@ class TriangleBvh {
                          T margin) const noexcept;
   bool fill_cache(SweepCache<T>& cache, const V3<T>& centre, T radius, T margin) const noexcept;
 
-  std::vector<BvhNode> nodes_;
-  std::vector<PackedTriangle<T>> tris_;
-  std::vector<std::uint32_t> source_index_;
+  LargeArray<BvhNode> nodes_;
+  LargeArray<PackedTriangle<T>> tris_;
+  LargeArray<std::uint32_t> source_index_;
   BvhStats stats_;
   T tol_ = 0;     // touching tolerance, a few ulps of the largest coordinate
   float margin_ = 0;  // added to node bounds in sweeps, covers float rounding of the ray

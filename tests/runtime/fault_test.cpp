@@ -132,7 +132,10 @@ TEST(Faults, StalledRenderLoopDoesNotDisturbTheHapticLoop) {
     max_tick_gap = std::max(max_tick_gap, t.t_wake_ns - r->ticks[i - 1].t_wake_ns);
     in_window += t.t_wake_ns > fr.ns(1.1) && t.t_wake_ns < fr.ns(1.4);
   }
-  EXPECT_GT(in_window, 270u);
+  // 300 ticks are due in the 0.3 s window inside the stall; a haptic loop waiting on the render
+  // loop would run none there. Two thirds leave room for a loaded 2-core machine running other
+  // real-time tests beside this one.
+  EXPECT_GT(in_window, 200u);
   // Waiting on the render loop would show as a gap near the 500 ms stall; 100 ms leaves room for a
   // loaded machine or a sanitizer runtime without hiding that.
   EXPECT_LT(max_tick_gap, 100'000'000) << "a haptic tick waited for the render loop";

@@ -5,7 +5,7 @@
 //   tactus_bench_drivers --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
-#include "alloc_counter.hpp"  // tests/drivers/support
+#include "alloc_counter.hpp"  // tests/support
 #include "tactus/drivers/evdev.hpp"
 #include "tactus/drivers/falcon.hpp"
 #include "tactus/drivers/falcon_kinematics.hpp"

@@ -1,5 +1,5 @@
 // The evdev paths the haptic tick and the input I/O thread run, counted for heap allocations
-// (tests/drivers/support/alloc_counter.cpp replaces operator new in this binary): none per event,
+// (tests/support/alloc_counter.cpp replaces operator new in this binary): none per event,
 // per read or per force write, against the twin, whose event queue is a preallocated ring.
 #include <gtest/gtest.h>
 

@@ -9,5 +9,7 @@ tactus_add_test(NAME haptics_tests SOURCES
   friction_predict_test.cpp
   LIBS tactus::haptics)
 
-# Replaces global operator new to count allocations: its own executable.
-tactus_add_test(NAME haptics_alloc_tests SOURCES alloc_test.cpp LIBS tactus::haptics)
+# Replaces global operator new to count allocations (tests/support/alloc_counter.cpp): its own executable.
+tactus_add_test(NAME haptics_alloc_tests SOURCES alloc_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp
+                LIBS tactus::haptics)
+target_include_directories(haptics_alloc_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)

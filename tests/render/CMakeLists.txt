@@ -19,11 +19,14 @@ tactus_add_test(NAME render_gl_tests SOURCES
   LIBS tactus::render PkgConfig::STB
   LABELS gl)
 
-# The text overlay (label `gl`), in its own executable: it replaces operator new to count allocations.
+# The text overlay (label `gl`), in its own executable: it counts heap allocations
+# (tests/support/alloc_counter.cpp replaces operator new).
 tactus_add_test(NAME render_text_tests SOURCES
   text_gl_test.cpp
+  ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp
   LIBS tactus::render PkgConfig::EPOXY
   LABELS gl)
+target_include_directories(render_text_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 
 # The GLFW window (label `window`) on a private Xvfb display the test starts itself (GLX on Mesa
 # llvmpipe). Skips only when Xvfb is not installed; fails when it is and does not start.

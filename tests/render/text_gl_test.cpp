@@ -4,38 +4,13 @@
 // state back, and neither allocates nor grows its buffer for a text that does not get longer.
 #include <epoxy/gl.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
 #include <string>
 
+#include "alloc_counter.hpp"
 #include "gl_fixture.hpp"
 #include "tactus/render/text.hpp"
 
-// The replaced operators below pair malloc with free; GCC cannot see that through the inlining.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-// Counts heap allocations while a test asks (only this executable's operator new is replaced).
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<std::uint64_t> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n == 0 ? 1 : n);
-}
-void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+// Heap allocations are counted by the replaced operator new of tests/support/alloc_counter.cpp.
 
 namespace tactus::render::test {
 namespace {
@@ -256,14 +231,12 @@ TEST_F(TextGl, TextOfTheSameLengthNeitherAllocatesNorGrowsTheBuffer) {
   (void)t.draw("haptic  999.9 Hz | render  59.4 Hz", 640, 360);  // llvmpipe compiles its variants
   const std::size_t capacity = t.vertex_capacity();
   ASSERT_GT(capacity, 0u);
-  g_allocations = 0;
-  g_counting = true;
+  const std::uint64_t before = tactus::test::heap_allocations();
   const PixelBox a = t.draw("haptic 1000.1 Hz | render  60.0 Hz", 640, 360);
   const PixelBox b = t.draw("WWWWWWWWWWWWWWWWWWWWWWWWWWWWWWWWWW", 640, 360);
   const PixelBox c = t.draw("WWWWWWWWWWWWWWWWWWWWWWWWWWWWWWWWWW", 640, 360);  // unchanged: drawn as it is
   const PixelBox d = t.draw("short", 640, 360);
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0u);
+  EXPECT_EQ(tactus::test::heap_allocations() - before, 0u);
   EXPECT_EQ(t.vertex_capacity(), capacity);
   EXPECT_FALSE(a.empty());
   EXPECT_GT(b.width, a.width);

@@ -1,7 +1,9 @@
 tactus_add_test(NAME runtime_tests SOURCES
   haptic_pipeline_test.cpp
   periodic_thread_test.cpp
+  ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp  # counts heap allocations in this executable
   LIBS tactus::runtime)
+target_include_directories(runtime_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 
 # The two loops together: run under TSan in CI (label concurrency).
 tactus_add_test(NAME session_tests SOURCES session_test.cpp fault_test.cpp finger_forces_test.cpp LIBS tactus::runtime

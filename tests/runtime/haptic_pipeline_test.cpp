@@ -2,37 +2,12 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
+#include "alloc_counter.hpp"
 #include "tactus/runtime/devices.hpp"
 #include "tactus/sim/falcon_twin.hpp"
 
-// The replaced operators below pair malloc with free; GCC cannot see that through the inlining.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-// Counts every heap allocation in this test executable while `g_counting` is set.
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<std::uint64_t> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n == 0 ? 1 : n);
-}
-void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+// Heap allocations are counted by the replaced operator new of tests/support/alloc_counter.cpp.
+using tactus::test::heap_allocations;
 
 namespace tactus::runtime {
 namespace {
@@ -95,14 +70,12 @@ TEST(HapticPipeline, FingertipProxiesAndGloveMakeNoHeapAllocation) {
   rig.pipe->glove = &glove;
   rig.pipe->finger_servos = &servos;
   for (std::uint64_t i = 0; i < 200; ++i) rig.pipe->tick(rig.clock.now_ns(), i);
-  g_allocations.store(0);
-  g_counting.store(true);
+  const std::uint64_t before = heap_allocations();
   for (std::uint64_t i = 200; i < 3200; ++i) {
     rig.pipe->tick(rig.clock.now_ns(), i);
     rig.clock.sleep_until_ns(rig.clock.now_ns() + 200'000);
   }
-  g_counting.store(false);
-  EXPECT_EQ(g_allocations.load(), 0u) << "a haptic tick with fingertips allocated";
+  EXPECT_EQ(heap_allocations() - before, 0u) << "a haptic tick with fingertips allocated";
   EXPECT_GE(servos.writes, 3000u) << "the servos get a command every tick";
   const Snapshot& snap = rig.a.read();
   EXPECT_TRUE(snap.glove_ok);
@@ -113,21 +86,19 @@ TEST(HapticPipeline, TicksMakeNoHeapAllocation) {
   Rig rig(4000);
   // Warm up: first contact, first reset, first records.
   for (std::uint64_t i = 0; i < 200; ++i) rig.pipe->tick(rig.clock.now_ns(), i);
-  g_allocations.store(0);
-  g_counting.store(true);
+  const std::uint64_t before = heap_allocations();
   for (std::uint64_t i = 200; i < 3200; ++i) {
     rig.pipe->tick(rig.clock.now_ns(), i);
     rig.clock.sleep_until_ns(rig.clock.now_ns() + 200'000);  // let the simulated hand move
   }
-  g_counting.store(false);
-  EXPECT_EQ(g_allocations.load(), 0u) << "a haptic tick allocated";
+  EXPECT_EQ(heap_allocations() - before, 0u) << "a haptic tick allocated";
   EXPECT_EQ(rig.records.size(), 3200u);
-  // The counter itself works: an allocation while counting is seen.
-  g_counting.store(true);
-  auto* p = new int(3);
-  g_counting.store(false);
+  // The counter itself works: an allocation is seen.
+  const std::uint64_t one_before = heap_allocations();
+  auto* volatile p = new int(3);
+  const std::uint64_t one_after = heap_allocations();
   delete p;
-  EXPECT_EQ(g_allocations.load(), 1u);
+  EXPECT_GE(one_after - one_before, 1u);
 }
 
 TEST(HapticPipeline, PublishesSnapshotsWithIncreasingSequenceAndLimitedForce) {

@@ -1,6 +1,6 @@
 // Decode benchmarks for the HID drivers. Goal: one report decoded in <= 1 us with no allocation.
 //   bench_hid --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
-// Each benchmark reports "allocs_per_iter", counted by the replaced global operator new (tests/drivers/support/alloc_counter.cpp).
+// Each benchmark reports "allocs_per_iter", counted by the replaced global operator new (tests/support/alloc_counter.cpp).
 #include <benchmark/benchmark.h>
 
 #include <array>
@@ -9,7 +9,7 @@
 #include "tactus/drivers/hid_descriptor.hpp"
 #include "tactus/drivers/hid_generic_glove.hpp"
 
-#include "alloc_counter.hpp"  // tests/drivers/support
+#include "alloc_counter.hpp"  // tests/support
 
 using tactus::test::heap_allocations;
 

@@ -3,10 +3,10 @@
 # capture file), the fuzz runners for a bounded number of inputs, and `tactus hid describe`.
 tactus_add_test(NAME tactus_hid_tests
   SOURCES hid_descriptor_test.cpp fivedt_test.cpp hid_glove_twin_test.cpp hid_recorder_test.cpp
-          hid_generic_glove_test.cpp hid_transport_test.cpp hid_feature_test.cpp ../support/alloc_counter.cpp
+          hid_generic_glove_test.cpp hid_transport_test.cpp hid_feature_test.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp
   LIBS tactus::drivers tactus::sim nlohmann_json::nlohmann_json
   LABELS hid)
-target_include_directories(tactus_hid_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
+target_include_directories(tactus_hid_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 
 # Fuzz runners: 10^5 mutated inputs each (about a second each in a release build).
 foreach(name hid_descriptor fivedt hid_recording hid_feature)

@@ -7,7 +7,7 @@
 #include "tactus/drivers/hid_generic_glove.hpp"
 #include "tactus/sim/hid_twins.hpp"
 
-#include "alloc_counter.hpp"  // tests/drivers/support
+#include "alloc_counter.hpp"  // tests/support
 
 using tactus::test::heap_allocations;
 

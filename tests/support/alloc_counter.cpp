@@ -1,7 +1,7 @@
 // Counts heap allocations in the binary (replaced global operator new), so tests and benchmarks can
 // prove that a real-time path allocates nothing. Kept in its own translation unit so the
-// replacements are never inlined into the code they count. One copy for every driver test and
-// benchmark binary (see alloc_counter.hpp).
+// replacements are never inlined into the code they count. One copy for every test and benchmark
+// binary that counts (see alloc_counter.hpp).
 #include "alloc_counter.hpp"
 
 #include <atomic>
@@ -27,6 +27,11 @@ void* operator new(std::size_t n) {
   throw std::bad_alloc();
 }
 void* operator new[](std::size_t n) { return operator new(n); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  g_allocs.fetch_add(1, std::memory_order_relaxed);
+  return std::malloc(n == 0 ? 1 : n);
+}
+void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }

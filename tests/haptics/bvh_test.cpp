@@ -84,25 +84,46 @@ TEST(SweepTriangle, PointProxyCannotSlipThroughASharedEdge) {
   EXPECT_NEAR(best, 0.5, 1e-12);
 }
 
+// Random sweeps in and around the torus of make_torus(0.5, 0.15, ...), every fourth of a point.
+template <class T>
+struct RandomSweeps {
+  explicit RandomSweeps(unsigned seed) : rng(seed) {}
+  void next(int i) {
+    p = to_v3<T>({pos(rng), pos(rng), pos(rng) * 0.4});
+    d = to_v3<T>({dir(rng), dir(rng), dir(rng)});
+    r = static_cast<T>(i % 4 == 0 ? 0.0 : rad(rng));
+  }
+  V3<T> p, d;
+  T r = 0;
+  std::mt19937 rng;
+  std::uniform_real_distribution<double> pos{-0.8, 0.8}, dir{-0.3, 0.3}, rad{0.0, 0.05};
+};
+
+// The hierarchy's sweep against brute force over the same packed triangles: the same contact or
+// none, the same time of impact and triangle. Returns whether it hit.
+template <class T>
+bool sweep_matches_brute_force(const TriangleBvh<T>& bvh, const RandomSweeps<T>& q, int i) {
+  SweepHit<T> a, b;
+  const bool ha = bvh.sweep(q.p, q.d, q.r, a), hb = bvh.sweep_brute(q.p, q.d, q.r, b);
+  EXPECT_EQ(ha, hb) << "query " << i;
+  if (ha && hb) {
+    EXPECT_EQ(a.toi, b.toi) << "query " << i;
+    EXPECT_EQ(a.triangle, b.triangle) << "query " << i;
+  }
+  return ha;
+}
+
 template <class T>
 void bvh_matches_brute_force() {
   const Mesh m = make_torus(0.5, 0.15, 60, 20);
   const auto bvh = TriangleBvh<T>::build(m.positions, m.indices);
   EXPECT_EQ(bvh.stats().triangles, m.triangle_count());
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> pos(-0.8, 0.8), dir(-0.3, 0.3), rad(0.0, 0.05);
+  RandomSweeps<T> sweeps(7);
   int hits = 0;
   for (int i = 0; i < 3000; ++i) {
-    const V3<T> p = to_v3<T>({pos(rng), pos(rng), pos(rng) * 0.4});
-    const V3<T> d = to_v3<T>({dir(rng), dir(rng), dir(rng)});
-    const T r = static_cast<T>(i % 4 == 0 ? 0.0 : rad(rng));
-    SweepHit<T> a, b;
-    const bool ha = bvh.sweep(p, d, r, a), hb = bvh.sweep_brute(p, d, r, b);
-    ASSERT_EQ(ha, hb) << "query " << i;
-    if (ha) {
-      ++hits;
-      EXPECT_EQ(a.toi, b.toi) << "query " << i;
-    }
+    sweeps.next(i);
+    const V3<T>& p = sweeps.p;
+    hits += sweep_matches_brute_force(bvh, sweeps, i) ? 1 : 0;
     ClosestHit<T> ca;
     if (bvh.closest(p, T(10), ca)) {
       T best = T(1e30);
@@ -164,21 +185,11 @@ TEST(TriangleBvh, TwoThreadBuildHoldsEveryTriangleOnceAndMatchesBruteForce) {
   EXPECT_EQ(leaves, bvh.stats().leaves);
   for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(seen[i], 1) << "packed triangle " << i;
 
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> pos(-0.8, 0.8), dir(-0.3, 0.3), rad(0.0, 0.05);
+  RandomSweeps<double> q(11);
   int hits = 0;
   for (int i = 0; i < 400; ++i) {
-    const V3<double> p{pos(rng), pos(rng), pos(rng) * 0.4};
-    const V3<double> d{dir(rng), dir(rng), dir(rng)};
-    const double r = i % 4 == 0 ? 0.0 : rad(rng);
-    SweepHit<double> a, b;
-    const bool ha = bvh.sweep(p, d, r, a), hb = bvh.sweep_brute(p, d, r, b);
-    ASSERT_EQ(ha, hb) << "query " << i;
-    if (ha) {
-      ++hits;
-      EXPECT_EQ(a.toi, b.toi) << "query " << i;
-      EXPECT_EQ(a.triangle, b.triangle) << "query " << i;
-    }
+    q.next(i);
+    hits += sweep_matches_brute_force(bvh, q, i) ? 1 : 0;
   }
   EXPECT_GT(hits, 40);
 }

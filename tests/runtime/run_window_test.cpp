@@ -181,16 +181,32 @@ int wait_for_exit(pid_t pid, std::chrono::milliseconds timeout) {
   }
 }
 
-TEST(RunWindow, DemoInAWindowIsPacedPresentedAndWritesItsReport) {
-  const auto xvfb = find_xvfb();
-  if (!xvfb) GTEST_SKIP() << "Xvfb is not installed (scripts/install-deps.sh installs it)";
-  XvfbServer server;
-  const std::string err = server.start(*xvfb);
-  ASSERT_TRUE(err.empty()) << "cannot start Xvfb: " << err;
+// Each test gets a private Xvfb display and a connection to it (skipped where Xvfb is not
+// installed; a display that does not start fails the test).
+class RunWindow : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto xvfb = find_xvfb();
+    if (!xvfb) GTEST_SKIP() << "Xvfb is not installed (scripts/install-deps.sh installs it)";
+    const std::string err = server_.start(*xvfb);
+    ASSERT_TRUE(err.empty()) << "cannot start Xvfb: " << err;
+    d = XOpenDisplay(nullptr);
+    ASSERT_NE(d, nullptr) << "cannot open the Xvfb display";
+    XSetErrorHandler(ignore_x_errors);
+  }
+  void TearDown() override { close_display(); }
+  void close_display() {
+    if (d != nullptr) XCloseDisplay(d);
+    d = nullptr;
+  }
 
-  ::Display* d = XOpenDisplay(nullptr);
-  ASSERT_NE(d, nullptr) << "cannot open the Xvfb display";
-  XSetErrorHandler(ignore_x_errors);
+  ::Display* d = nullptr;
+
+ private:
+  XvfbServer server_;
+};
+
+TEST_F(RunWindow, DemoInAWindowIsPacedPresentedAndWritesItsReport) {
 
   const auto out = std::filesystem::temp_directory_path() / ("tactus_run_window_" + std::to_string(::getpid()));
   std::filesystem::remove_all(out);
@@ -200,7 +216,7 @@ TEST(RunWindow, DemoInAWindowIsPacedPresentedAndWritesItsReport) {
                                  log_path);
   ASSERT_GT(pid, 0) << "cannot start " << TACTUS_EXE;
   const Watched watched = watch_titles(d, pid, std::chrono::seconds(60));
-  XCloseDisplay(d);
+  close_display();
   const std::string log_text = read_text(log_path);
   ASSERT_EQ(watched.status, 0) << log_text;
 
@@ -246,15 +262,7 @@ TEST(RunWindow, DemoInAWindowIsPacedPresentedAndWritesItsReport) {
   std::filesystem::remove(log_path);
 }
 
-TEST(RunWindow, NoHudLeavesTheSceneAloneAndKeepsTheStatusInTheTitle) {
-  const auto xvfb = find_xvfb();
-  if (!xvfb) GTEST_SKIP() << "Xvfb is not installed (scripts/install-deps.sh installs it)";
-  XvfbServer server;
-  const std::string err = server.start(*xvfb);
-  ASSERT_TRUE(err.empty()) << "cannot start Xvfb: " << err;
-  ::Display* d = XOpenDisplay(nullptr);
-  ASSERT_NE(d, nullptr) << "cannot open the Xvfb display";
-  XSetErrorHandler(ignore_x_errors);
+TEST_F(RunWindow, NoHudLeavesTheSceneAloneAndKeepsTheStatusInTheTitle) {
 
   const auto out = std::filesystem::temp_directory_path() / ("tactus_run_nohud_" + std::to_string(::getpid()));
   std::filesystem::remove_all(out);
@@ -264,7 +272,7 @@ TEST(RunWindow, NoHudLeavesTheSceneAloneAndKeepsTheStatusInTheTitle) {
                                  log_path);
   ASSERT_GT(pid, 0) << "cannot start " << TACTUS_EXE;
   const Watched watched = watch_titles(d, pid, std::chrono::seconds(60));
-  XCloseDisplay(d);
+  close_display();
   ASSERT_EQ(watched.status, 0) << read_text(log_path);
   bool status_title = false;
   for (const auto& t : watched.titles) status_title = status_title || t.find("haptic") != std::string::npos;
@@ -282,15 +290,7 @@ TEST(RunWindow, NoHudLeavesTheSceneAloneAndKeepsTheStatusInTheTitle) {
   std::filesystem::remove(log_path);
 }
 
-TEST(RunWindow, ClosingTheWindowEndsTheRunWithEveryFileComplete) {
-  const auto xvfb = find_xvfb();
-  if (!xvfb) GTEST_SKIP() << "Xvfb is not installed (scripts/install-deps.sh installs it)";
-  XvfbServer server;
-  const std::string err = server.start(*xvfb);
-  ASSERT_TRUE(err.empty()) << "cannot start Xvfb: " << err;
-  ::Display* d = XOpenDisplay(nullptr);
-  ASSERT_NE(d, nullptr) << "cannot open the Xvfb display";
-  XSetErrorHandler(ignore_x_errors);
+TEST_F(RunWindow, ClosingTheWindowEndsTheRunWithEveryFileComplete) {
 
   const auto out = std::filesystem::temp_directory_path() / ("tactus_run_close_" + std::to_string(::getpid()));
   std::filesystem::remove_all(out);
@@ -312,13 +312,13 @@ TEST(RunWindow, ClosingTheWindowEndsTheRunWithEveryFileComplete) {
   }
   if (w == 0) {
     wait_for_exit(pid, std::chrono::milliseconds(0));
-    XCloseDisplay(d);
+    close_display();
     FAIL() << "no window named Tactus appeared";
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(2000));
   send_close(d, w);
   const int status = wait_for_exit(pid, std::chrono::seconds(15));
-  XCloseDisplay(d);
+  close_display();
   ASSERT_EQ(status, 0) << "a clean exit after the window closed (-1: still running after 15 s)";
 
   std::ifstream jf(out / "run.json");

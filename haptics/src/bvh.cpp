@@ -7,8 +7,8 @@
 #include <cstring>
 #include <exception>
 #include <limits>
-#include <thread>
 #include <new>
+#include <thread>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -126,6 +126,33 @@ float round_up(double v) {
   return f;
 }
 
+/// Large meshes are built with the machine's second core (setup code, never the tick).
+bool build_on_two_threads(std::size_t triangles) noexcept {
+  return triangles >= 32768 && std::thread::hardware_concurrency() >= 2;
+}
+
+/// Runs first() here and second() on another thread and returns when both are done; an exception
+/// from either (an allocation failing) is passed on after both have finished.
+template <class F, class G>
+void run_both(F&& first, G&& second) {
+  std::exception_ptr failure;
+  std::thread worker([&] {
+    try {
+      second();
+    } catch (...) {
+      failure = std::current_exception();
+    }
+  });
+  try {
+    first();
+  } catch (...) {
+    worker.join();
+    throw;
+  }
+  worker.join();
+  if (failure) std::rethrow_exception(failure);
+}
+
 /// Binned-SAH builder (16 bins on the longest centroid axis, one pass per node for bins, child
 /// boxes and child centroid boxes); partitions the 32-byte records in place, appends nodes.
 class Builder {
@@ -135,6 +162,9 @@ class Builder {
 
   int depth = 0;
   std::size_t leaves = 0;
+  /// Build the two subtrees of the first split with both halves at least this large on two
+  /// threads (0: serial).
+  std::size_t spawn_at_least = 0;
 
   void build_root() {
     FBox bounds, cbounds;
@@ -287,23 +317,9 @@ class Builder {
     right_nodes.reserve((end - mid) / 2 + 1);
     right_nodes.emplace_back();
     Builder right(prims_, right_nodes);
-    std::exception_ptr failure;
-    std::thread worker([&] {
-      try {
-        right.build(0, mid, end, level + 1, rb, rc);
-      } catch (...) {
-        failure = std::current_exception();
-      }
-    });
     spawn_at_least = 0;  // one split in parallel is what two cores need
-    try {
-      build(first_child, begin, mid, level + 1, lb, lc);
-    } catch (...) {
-      worker.join();
-      throw;
-    }
-    worker.join();
-    if (failure) std::rethrow_exception(failure);
+    run_both([&] { build(first_child, begin, mid, level + 1, lb, lc); },
+             [&] { right.build(0, mid, end, level + 1, rb, rc); });
     // Local node k >= 1 lands at base + k - 1; local node 0 is the right child itself.
     const auto base = static_cast<std::uint32_t>(nodes_.size());
     const auto place = [base](BvhNode n) {
@@ -315,13 +331,6 @@ class Builder {
     depth = std::max(depth, right.depth);
     leaves += right.leaves;
   }
-
- public:
-  /// Build the two subtrees of the first split with both halves at least this large on two
-  /// threads (0: serial).
-  std::size_t spawn_at_least = 0;
-
- private:
 
   LargeArray<BuildPrim>& prims_;
   LargeArray<BvhNode>& nodes_;
@@ -543,12 +552,11 @@ TriangleBvh<T> TriangleBvh<T>::build(const std::vector<Vec3>& positions, const s
   };
   Part parts[2];
   parts[0].end = tri_count;
-  if (tri_count >= 32768 && std::thread::hardware_concurrency() >= 2) {
+  const bool two_threads = build_on_two_threads(tri_count);
+  if (two_threads) {
     parts[0].end = parts[1].begin = tri_count / 2;
     parts[1].end = tri_count;
-    std::thread worker([&] { prepare(parts[1]); });
-    prepare(parts[0]);
-    worker.join();
+    run_both([&] { prepare(parts[0]); }, [&] { prepare(parts[1]); });
     std::memmove(prims.data() + parts[0].kept, prims.data() + parts[1].begin, parts[1].kept * sizeof(BuildPrim));
   } else {
     prepare(parts[0]);
@@ -564,8 +572,6 @@ TriangleBvh<T> TriangleBvh<T>::build(const std::vector<Vec3>& positions, const s
     bvh.nodes_.reserve(prims.size());  // about 0.6 per triangle are used; untouched capacity costs no memory
     bvh.nodes_.emplace_back();
     Builder builder(prims, bvh.nodes_);
-    // Two threads from 32k triangles on (setup code, the machine's second core).
-    const bool two_threads = prims.size() >= 32768 && std::thread::hardware_concurrency() >= 2;
     if (two_threads) builder.spawn_at_least = 8192;
     builder.build_root();
     bvh.stats_.depth = builder.depth;
@@ -581,9 +587,7 @@ TriangleBvh<T> TriangleBvh<T>::build(const std::vector<Vec3>& positions, const s
       }
     };
     if (two_threads) {
-      std::thread worker([&] { pack(prims.size() / 2, prims.size()); });
-      pack(0, prims.size() / 2);
-      worker.join();
+      run_both([&] { pack(0, prims.size() / 2); }, [&] { pack(prims.size() / 2, prims.size()); });
     } else {
       pack(0, prims.size());
     }

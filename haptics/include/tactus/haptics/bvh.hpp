@@ -92,8 +92,9 @@ struct BvhStats {
 /// is within radius + margin, with a lower bound on that distance minus the radius (its
 /// clearance), sorted by clearance. A sweep from p by d that stays within L <= margin of the
 /// centre (L = the larger of |p - centre| and |p + d - centre|) can only touch a triangle whose
-/// clearance is at most L, so it tests that prefix and nothing else. Fixed capacity; it lives with the caller (one per object and proxy), is filled
-/// inside the tick without allocating, and a sweep it cannot serve falls back to the full walk.
+/// clearance is at most L, so it tests that prefix and nothing else. Fixed capacity; it lives
+/// with the caller (one per object and proxy), is filled inside the tick without allocating, and
+/// a sweep it cannot serve falls back to the full walk.
 template <class T>
 struct SweepCache {
   static constexpr std::uint32_t kCapacity = 512;

@@ -68,7 +68,8 @@ struct QueryStats {
   std::uint64_t cache_fills = 0;      // sphere queries run to refill a sweep cache
   std::uint64_t cache_overflows = 0;  // fills with more triangles than the cache holds
   std::uint64_t cache_served = 0;     // sweeps answered from a cache
-  std::uint64_t full_walks = 0;       // sweeps that walked the whole hierarchy
+  std::uint64_t full_walks = 0;       // sweeps a cache could not serve (walked the hierarchy);
+                                      // with the cache off (margin 0) every sweep walks, uncounted
 };
 
 struct ObjectInfo {

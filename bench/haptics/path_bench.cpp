@@ -3,7 +3,8 @@
 //   cmake --build build --target bench_haptics_path && build/bench/haptics/bench_haptics_path
 // Options: --duration S, --max-triangles N, --no-brute, --no-float, --brute-budget S,
 // --earlier-friction (WorldOptions::friction_predict = false: sweep to the frictionless goal and back),
-// --margin-mm M (WorldOptions::query_cache_margin_m in millimetres; 0: no sweep cache).
+// --margin-mm M (WorldOptions::query_cache_margin_m in millimetres; 0: no sweep cache),
+// --no-prepare (no HapticWorld::prepare_next_tick() between ticks: every refill inside the tick).
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
     else if (a == "--no-float") o.floats = false;
     else if (a == "--brute-budget") o.brute_budget_s = std::atof(next());
     else if (a == "--earlier-friction") o.friction_predict = false;
+    else if (a == "--no-prepare") o.prepare = false;
     else if (a == "--margin-mm") o.cache_margin_m = std::atof(next()) * 1e-3;
     else {
       std::fprintf(stderr, "unknown option %s\n", a.c_str());
@@ -53,6 +55,13 @@ int main(int argc, char** argv) {
                 r.use_float ? "float" : "double", r.bvh ? "bvh" : "brute", static_cast<unsigned long long>(r.ticks),
                 r.median_us, r.p99_us, r.max_us, r.max_err_n, r.rms_err_n, r.facet_rms_err_n, r.build_ms,
                 r.bvh_bytes_per_triangle);
+  }
+  std::printf("\nafter each tick: prepare_next_tick() alone, and tick + prepare (the loop's CPU per period)\n");
+  std::printf("%10s %6s %9s %9s %9s %9s\n", "triangles", "prec", "prep_med", "prep_p99", "all_med", "all_p99");
+  for (const auto& r : report.value().rows) {
+    if (!r.bvh) continue;
+    std::printf("%10zu %6s %9.2f %9.2f %9.2f %9.2f\n", r.triangles, r.use_float ? "float" : "double",
+                r.prepare_median_us, r.prepare_p99_us, r.total_median_us, r.total_p99_us);
   }
   std::printf("\nwhere the time goes (ticks that only used caches / refilled one / walked the hierarchy)\n");
   std::printf("%10s %6s %7s %7s %9s %9s %9s %9s %9s %9s\n", "triangles", "prec", "fill%", "walk%", "srv_med",

@@ -69,6 +69,9 @@ Result<Run> run_case(const Scene& scene, const BenchOptions& o, bool use_float, 
   const auto budget_ns = static_cast<std::int64_t>(o.brute_budget_s * 1e9);
   std::uint64_t constraints = 0;
   std::vector<std::int64_t> by_kind[3];  // served only, refilled, walked
+  std::vector<std::int64_t> prepare_ns, total_ns;
+  prepare_ns.reserve(static_cast<std::size_t>(r.planned_ticks));
+  total_ns.reserve(static_cast<std::size_t>(r.planned_ticks));
   for (auto& k : by_kind) k.reserve(static_cast<std::size_t>(r.planned_ticks));
   QueryStats q0 = world.query_stats();
   for (std::uint64_t i = 0; i < r.planned_ticks; ++i) {
@@ -81,7 +84,14 @@ Result<Run> run_case(const Scene& scene, const BenchOptions& o, bool use_float, 
     const QueryStats q1 = world.query_stats();
     const int kind = q1.full_walks != q0.full_walks ? 2 : (q1.cache_fills != q0.cache_fills ? 1 : 0);
     by_kind[kind].push_back(ns.back());
-    q0 = q1;
+    if (o.prepare) {
+      // After the force would have been sent: the loop's housekeeping, timed on its own.
+      world.prepare_next_tick();
+      const auto c = Clock::now();
+      prepare_ns.push_back(ns_between(b, c));
+      total_ns.push_back(ns_between(a, c));
+    }
+    q0 = world.query_stats();
     run.forces.push_back(out.force_n);
     if (out.contacts > 0) {
       ++r.contact_ticks;
@@ -101,6 +111,10 @@ Result<Run> run_case(const Scene& scene, const BenchOptions& o, bool use_float, 
     r.fill_tick_fraction = static_cast<double>(by_kind[1].size()) / static_cast<double>(ns.size());
     r.walk_tick_fraction = static_cast<double>(by_kind[2].size()) / static_cast<double>(ns.size());
   }
+  r.prepare_median_us = quantile(prepare_ns, 0.5) / 1000.0;
+  r.prepare_p99_us = quantile(prepare_ns, 0.99) / 1000.0;
+  r.total_median_us = quantile(total_ns, 0.5) / 1000.0;
+  r.total_p99_us = quantile(total_ns, 0.99) / 1000.0;
   r.served_median_us = quantile(by_kind[0], 0.5) / 1000.0;
   r.served_p99_us = quantile(by_kind[0], 0.99) / 1000.0;
   r.fill_median_us = quantile(by_kind[1], 0.5) / 1000.0;

@@ -708,13 +708,19 @@ bool TriangleBvh<T>::fill_cache(SweepCache<T>& cache, const V3<T>& centre, T rad
       const PackedTriangle<T>& t = tris_[i];
       T wa, wb, wc;
       const V3<T> q = closest_point_on_triangle(centre, t.v0, t.v0 + t.e1, t.v0 + t.e2, wa, wb, wc);
-      const T c = length(centre - q) - radius - guard_;
+      const T dist = length(centre - q);
+      const T c = dist - radius - guard_;
       if (!(c <= keep)) continue;
       if (count == SweepCache<T>::kCapacity) {
         ++cache.overflows;
         return false;
       }
-      cache.entries[count++] = {c, i};
+      if (dist > tol_) {
+        const V3<T> u = (centre - q) * (T(1) / dist);
+        cache.entries[count++] = {c, i, u, dot(u, q)};
+      } else {
+        cache.entries[count++] = {c, i, V3<T>{}, std::numeric_limits<T>::infinity()};
+      }
     }
   }
   std::sort(cache.entries.begin(), cache.entries.begin() + count,
@@ -753,54 +759,86 @@ bool TriangleBvh<T>::sweep_cached(const V3<T>& p, const V3<T>& d, T radius, Swee
     }
     limit = bound(cache.centre);
   }
+  return serve(p, d, radius, hit, cache, limit);
+}
+
+template <class T>
+bool TriangleBvh<T>::serve(const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>& hit, SweepCache<T>& cache,
+                           T limit) const noexcept {
   ++cache.served;
   // Every point of the motion is within `limit` <= margin of the centre. A triangle outside the
   // cache is farther than radius + margin from the centre, so farther than radius (+ slack)
   // from the motion; one inside it can be touched only if its clearance from the centre is at
-  // most `limit`. This holds for a motion of any length.
+  // most `limit`. This holds for a motion of any length. Each entry also carries the plane
+  // through the triangle's closest point to the centre, facing the centre: the triangle lies
+  // behind it, so a motion whose both ends (hence all of it) are more than radius + slack in
+  // front of that plane cannot touch the triangle, and its exact test is skipped.
   bool found = false;
   std::uint32_t best = 0;
+  const V3<T> q = p + d;
+  const T reject = radius + guard_;
   for (std::uint32_t k = 0; k < cache.count; ++k) {
     const auto& e = cache.entries[k];
     if (e.clearance > limit) break;
+    if (std::min(dot(e.u, p), dot(e.u, q)) - e.offset > reject) continue;
     test_one(e.packed, p, d, radius, hit, found, best);
   }
   return found;
 }
 
 template <class T>
-bool TriangleBvh<T>::sweep_long_cached(const V3<T>& p, const V3<T>& d, T len, T radius, SweepHit<T>& hit,
-                                       SweepCache<T>& cache, T margin) const noexcept {
+int TriangleBvh<T>::sweep_stretch(const V3<T>& p, const V3<T>& d, T len, T radius, SweepHit<T>& hit,
+                                  SweepCache<T>& cache) const noexcept {
   // A long motion that touches something close to its start (the proxy dropping onto the next
   // facet after leaving a convex edge): a triangle outside the cache is farther than radius +
   // cache.margin from its centre, so it cannot be touched before the motion has covered
   // cache.margin - |p - centre|; one inside with clearance c not before c - |p - centre|. A hit
   // among the cached triangles inside that stretch is therefore the full walk's answer, and so
-  // is no hit when the stretch covers the whole motion; anything else goes to the full walk.
-  T shift = cache.radius == radius ? length(p - cache.centre) : std::numeric_limits<T>::infinity();
-  if (!(shift <= cache.margin * T(0.5))) {
-    if (!fill_cache(cache, p, radius, margin) || !(length(p - cache.centre) <= cache.margin * T(0.5))) {
-      ++cache.walks;  // overflow, or rounding
-      return sweep(p, d, radius, hit);
-    }
-    shift = length(p - cache.centre);
-  }
+  // is no hit when the stretch covers the whole motion; anything else is undecided (-1).
+  const T shift = length(p - cache.centre);
   const T reach = (cache.margin - shift) * T(0.999);
   SweepHit<T> h = hit;
   bool found = false;
   std::uint32_t best = 0;
+  const V3<T> q = p + d;
+  const T reject = radius + guard_;
   for (std::uint32_t k = 0; k < cache.count; ++k) {
     const auto& e = cache.entries[k];
     if (e.clearance > shift + std::min(h.toi * len, reach)) break;
+    if (std::min(dot(e.u, p), dot(e.u, q)) - e.offset > reject) continue;  // see serve()
     test_one(e.packed, p, d, radius, h, found, best);
   }
-  // A hit inside the stretch, or no hit at all when the stretch is the whole motion.
   if (found ? h.toi * len <= reach : len <= reach) {
     ++cache.served;
     if (found) hit = h;
-    return found;
+    return found ? 1 : 0;
   }
-  ++cache.walks;
+  return -1;
+}
+
+template <class T>
+bool TriangleBvh<T>::sweep_long_cached(const V3<T>& p, const V3<T>& d, T len, T radius, SweepHit<T>& hit,
+                                       SweepCache<T>& cache, T margin) const noexcept {
+  // First the stretch the current cache holds, without refilling it.
+  const bool held = cache.radius == radius && length(p - cache.centre) <= cache.margin * T(0.5);
+  if (held) {
+    const int r = sweep_stretch(p, d, len, radius, hit, cache);
+    if (r >= 0) return r > 0;
+  }
+  if (len <= margin * kWholeMotionMargins) {
+    // Up to two margins long (a stick-slip jump): a cache centred on the motion holds all of it,
+    // one fill instead of a fill and a full walk.
+    if (fill_cache(cache, p + d * T(0.5), radius, margin)) {
+      const T limit = std::max(length(p - cache.centre), length(p + d - cache.centre));
+      if (limit <= cache.margin) return serve(p, d, radius, hit, cache, limit);
+    }
+  } else if (!held) {
+    if (fill_cache(cache, p, radius, margin) && length(p - cache.centre) <= cache.margin * T(0.5)) {
+      const int r = sweep_stretch(p, d, len, radius, hit, cache);
+      if (r >= 0) return r > 0;
+    }
+  }
+  ++cache.walks;  // overflow, rounding, or a long motion the cache cannot decide
   return sweep(p, d, radius, hit);
 }
 

@@ -153,6 +153,7 @@ ReplaySummary replay(HapticWorld& world, const std::vector<PathPoint>& path, dou
     const auto t1 = std::chrono::steady_clock::now();
     const std::int64_t ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count();
     tick_ns.push_back(ns);
+    world.prepare_next_tick();  // as the haptic loop does once the force is sent; not in tick_ns
     if (out.contacts > 0) ++s.contact_ticks;
     s.max_force_n = std::max(s.max_force_n, norm(out.force_n));
     const int len = std::snprintf(buf, sizeof buf, "%.9f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%u,%lld\n", t,

@@ -141,7 +141,7 @@ Vec3 project_onto_planes(const Vec3& q, const Constraint* cs, int nc, const Vec3
 /// the anchor it started from: it stays at the anchor inside the static cone, otherwise it slides
 /// to the edge of the dynamic cone behind the device.
 Vec3 friction_target(const Vec3& p, const Vec3& g, const Vec3& from, const Constraint* act, int na,
-                     const HapticMaterial& mat, bool& stuck) noexcept {
+                     const HapticMaterial& mat, bool& stuck, Vec3& slip_hint) noexcept {
   const double depth = norm(p - g);
   const Vec3 anchor = project_onto_planes(from, act, na, p);
   const Vec3 off = anchor - p;
@@ -149,6 +149,8 @@ Vec3 friction_target(const Vec3& p, const Vec3& g, const Vec3& from, const Const
   stuck = false;
   if (off_len <= mat.static_friction * depth) {
     stuck = true;
+    // Where it will go when it breaks free: toward the goal, by the gap between the cones.
+    slip_hint = off_len > 0.0 ? off * (-(mat.static_friction - mat.dynamic_friction) * depth / off_len) : Vec3{};
     return anchor;
   }
   if (off_len > 0.0) return p + off * (std::min(mat.dynamic_friction * depth, off_len) / off_len);
@@ -227,6 +229,28 @@ struct HapticWorld::Impl {
     return from + d * std::max(0.0, h.toi - skin_m / len);
   }
 
+  // The motion the next tick is expected to make: where a sticking proxy jumps when it breaks
+  // free, otherwise this tick's motion again.
+  Vec3 next_motion;
+  template <class T>
+  void prepare_t(const std::vector<Object<T>>& objs) noexcept {
+    if (!opts.use_bvh || !(opts.query_cache_margin_m > 0.0)) return;
+    const T r = static_cast<T>(radius_m);
+    const double margin = opts.query_cache_margin_m;
+    Vec3 ahead = is_finite(next_motion) ? next_motion : Vec3{};
+    const double len = norm(ahead);
+    if (len > 0.9 * margin) ahead = ahead * (0.9 * margin / len);
+    const T keep = static_cast<T>(0.5 * margin);
+    for (const Object<T>& o : objs) {
+      const V3<T> p = to_v3<T>(proxy - o.origin);
+      const V3<T> q = p + to_v3<T>(ahead);
+      // Refill when the expected motion would come within half a margin of the cache's edge,
+      // centred on that motion: motions up to half a margin off it are still held.
+      if (o.cache.radius == r && std::max(length(p - o.cache.centre), length(q - o.cache.centre)) <= keep) continue;
+      (void)o.bvh.prefill(o.cache, p + (q - p) * T(0.5), r, static_cast<T>(margin));
+    }
+  }
+
   template <class T>
   void reset_t(const std::vector<Object<T>>& objs, const Vec3& device) noexcept {
     for (const Object<T>& o : objs) o.cache.invalidate();
@@ -250,6 +274,7 @@ struct HapticWorld::Impl {
       }
     }
     proxy = p;
+    next_motion = {};
     needs_reset = false;
     in_contact = false;
     n_prev = 0;
@@ -263,6 +288,7 @@ struct HapticWorld::Impl {
   TickOutput tick_t(const std::vector<Object<T>>& objs, const Vec3& g, const Vec3& v, double dt) noexcept {
     TickOutput out;
     if (needs_reset) reset_t(objs, g);
+    Vec3 slip_hint;
     Vec3 p = proxy;
     const Vec3 start = p;
     Constraint cs[kMaxConstraints];
@@ -331,7 +357,7 @@ struct HapticWorld::Impl {
       const HapticMaterial& mat = info[static_cast<std::size_t>(pact[pm].object)].material;
       if (!(mat.static_friction > 0.0 || mat.dynamic_friction > 0.0)) return;
       bool stuck = false;
-      const Vec3 target = friction_target(goal, g, anchor_from, pact, pna, mat, stuck);
+      const Vec3 target = friction_target(goal, g, anchor_from, pact, pna, mat, stuck, slip_hint);
       Hit h;
       if (!is_finite(target) || (norm(target - p) > 0.0 && sweep_all(objs, p, target - p, h))) return;
       p = target;
@@ -396,7 +422,7 @@ struct HapticWorld::Impl {
 
       if (!predicted && opts.friction && (mat.static_friction > 0.0 || mat.dynamic_friction > 0.0)) {
         bool stuck = false;
-        const Vec3 target = friction_target(p, g, in_contact ? start : first_touch, act, na, mat, stuck);
+        const Vec3 target = friction_target(p, g, in_contact ? start : first_touch, act, na, mat, stuck, slip_hint);
         out.stuck = stuck;
         if (is_finite(target)) p = move(objs, p, target, nullptr);
       }
@@ -454,6 +480,7 @@ struct HapticWorld::Impl {
     last_device = g;
     have_last_device = true;
 
+    next_motion = out.stuck ? slip_hint : p - start;
     proxy = p;
     out.proxy_m = p;
     out.force_n = is_finite(force) ? force : Vec3{};
@@ -599,6 +626,13 @@ TickOutput HapticWorld::tick(const Vec3& device_pos_m, const Vec3& device_vel_m_
   }
   return w.opts.use_float ? w.tick_t(w.objects_f, device_pos_m, device_vel_m_per_s, dt_s)
                           : w.tick_t(w.objects_d, device_pos_m, device_vel_m_per_s, dt_s);
+}
+
+void HapticWorld::prepare_next_tick() noexcept {
+  Impl& w = *impl_;
+  if (w.needs_reset) return;
+  if (w.opts.use_float) w.prepare_t(w.objects_f);
+  else w.prepare_t(w.objects_d);
 }
 
 void HapticWorld::reset(const Vec3& device_pos_m) noexcept {

@@ -22,6 +22,7 @@ struct BenchArgs {
   double brute_budget_s = 5.0;
   std::size_t max_triangles = 1'000'000;
   bool no_brute = false;
+  bool no_prepare = false;
   std::string json;
 };
 
@@ -45,6 +46,7 @@ int run_bench(const BenchArgs& a, bool duration_given, bool max_given) {
   }
   if (!(o.brute_budget_s >= 0.0) || !std::isfinite(o.brute_budget_s)) return fail("--brute-budget must be >= 0 seconds");
   o.brute_force = !a.no_brute;
+  o.prepare = !a.no_prepare;
   std::vector<std::pair<int, int>> meshes;
   for (const auto& m : o.meshes) {
     if (static_cast<std::size_t>(2 * m.first * m.second) <= max_tris) meshes.push_back(m);
@@ -59,14 +61,18 @@ int run_bench(const BenchArgs& a, bool duration_given, bool max_given) {
   std::printf("Tick times include one clock-read pair (%.0f ns). Errors in N against the double-precision BVH run on\n"
               "the same mesh, and (facet) against the double run on the finest mesh (%zu triangles).\n\n",
               report->timer_overhead_ns, report->finest_triangles);
-  std::printf("%10s %-6s %-5s %7s %8s %8s %9s %10s %10s %10s %9s %8s %7s\n", "triangles", "prec", "query", "ticks",
-              "med_us", "p99_us", "max_us", "max_err_N", "rms_err_N", "facet_rms", "build_ms", "B/tri", "constr");
+  std::printf("%10s %-6s %-5s %7s %8s %8s %9s %10s %10s %10s %9s %8s %7s %9s %9s\n", "triangles", "prec", "query",
+              "ticks", "med_us", "p99_us", "max_us", "max_err_N", "rms_err_N", "facet_rms", "build_ms", "B/tri", "constr",
+              "prep_med", "prep_p99");
   for (const auto& r : report->rows) {
-    std::printf("%10zu %-6s %-5s %7llu %8.2f %8.2f %9.1f %10.3g %10.3g %10.3g %9.1f %8.1f %7.2f\n", r.triangles,
-                r.use_float ? "float" : "double", r.bvh ? "bvh" : "brute", static_cast<unsigned long long>(r.ticks),
-                r.median_us, r.p99_us, r.max_us, r.max_err_n, r.rms_err_n, r.facet_rms_err_n, r.build_ms,
-                r.bvh_bytes_per_triangle, r.mean_constraints);
+    std::printf("%10zu %-6s %-5s %7llu %8.2f %8.2f %9.1f %10.3g %10.3g %10.3g %9.1f %8.1f %7.2f %9.2f %9.2f\n",
+                r.triangles, r.use_float ? "float" : "double", r.bvh ? "bvh" : "brute",
+                static_cast<unsigned long long>(r.ticks), r.median_us, r.p99_us, r.max_us, r.max_err_n, r.rms_err_n,
+                r.facet_rms_err_n, r.build_ms, r.bvh_bytes_per_triangle, r.mean_constraints, r.prepare_median_us,
+                r.prepare_p99_us);
   }
+  std::printf("\nprep: prepare_next_tick() after each tick (the haptic loop runs it once the force is sent: query\n"
+              "caches refilled ahead of the proxy), not part of the tick times; tick + prep p99 in the JSON.\n");
   if (!a.json.empty()) {
     nlohmann::json j;
     j["duration_s"] = o.duration_s;
@@ -83,6 +89,8 @@ int run_bench(const BenchArgs& a, bool duration_given, bool max_given) {
                            {"contact_ticks", r.contact_ticks},
                            {"mean_constraints", r.mean_constraints},
                            {"tick_us", {{"median", r.median_us}, {"p99", r.p99_us}, {"max", r.max_us}, {"mean", r.mean_us}}},
+                           {"prepare_us", {{"median", r.prepare_median_us}, {"p99", r.prepare_p99_us}}},
+                           {"tick_and_prepare_us", {{"median", r.total_median_us}, {"p99", r.total_p99_us}}},
                            {"force_error_n", {{"max", r.max_err_n}, {"rms", r.rms_err_n}}},
                            {"facet_error_n", {{"max", r.facet_max_err_n}, {"rms", r.facet_rms_err_n}}},
                            {"build_ms", r.build_ms},
@@ -111,6 +119,8 @@ void add_bench_haptics_command(CLI::App& bench, int& exit_code) {
   auto* maxt = sub->add_option("--max-triangles", args->max_triangles, "Skip meshes larger than this")
                    ->capture_default_str();
   sub->add_flag("--no-brute", args->no_brute, "Skip the brute-force runs");
+  sub->add_flag("--no-prepare", args->no_prepare,
+                "Do not run the loop's after-force cache refill between ticks (every refill inside the tick)");
   sub->add_option("--json", args->json, "Write the results as JSON");
   sub->callback([args, dur, maxt, &exit_code] { exit_code = run_bench(*args, dur->count() > 0, maxt->count() > 0); });
 }

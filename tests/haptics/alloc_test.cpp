@@ -1,4 +1,4 @@
-// Proves that HapticWorld::tick() and SafetyLimiter::apply() make no heap allocation: global
+// Proves that HapticWorld::tick(), prepare_next_tick() and SafetyLimiter::apply() make no heap allocation: global
 // operator new is replaced in this executable (tests/support/alloc_counter.cpp) and counted around
 // many ticks.
 #include <gtest/gtest.h>
@@ -31,6 +31,7 @@ void run_ticks_without_allocation(const WorldOptions& opts) {
   for (int i = 0; i < 5000; ++i) {
     const double t = i * 1e-3;
     const auto out = world.tick(path.position(t), path.velocity(t), 1e-3);
+    world.prepare_next_tick();
     DeviceSample s;
     s.t_ns = static_cast<std::int64_t>(i) * 1'000'000;
     s.valid = true;

@@ -86,8 +86,9 @@ void long_sweeps_match() {
     const double rr = 0.15 + r + gap(rng);
     const Vec3 radial{std::cos(ph) * std::cos(th), std::cos(ph) * std::sin(th), std::sin(ph)};
     const Vec3 pw = Vec3{0.5 * std::cos(th), 0.5 * std::sin(th), 0.0} + radial * rr;
-    // Mostly inward (toward the tube's core), some tangential, some outward; 2 to 40 mm long.
-    const double len = 0.002 + 0.038 * (0.5 + 0.5 * u(rng));
+    // Mostly inward (toward the tube's core), some tangential, some outward; 2 to 40 mm long, a
+    // third of them 1 to 4 mm (one to two margins: a stick-slip jump, served by one fill).
+    const double len = i % 3 == 2 ? 0.001 + 0.003 * (0.5 + 0.5 * u(rng)) : 0.002 + 0.038 * (0.5 + 0.5 * u(rng));
     Vec3 dir = radial * (i % 5 == 0 ? 0.3 : (i % 5 == 1 ? 0.0 : -1.0)) + Vec3{u(rng), u(rng), u(rng)} * 0.4;
     dir = normalized(dir);
     const V3<T> p = to_v3<T>(pw), d = to_v3<T>(dir * len);
@@ -129,7 +130,8 @@ struct Trace {
   std::vector<TickOutput> out;
 };
 
-Trace run_path(const Scene& scene, WorldOptions o, double seconds, bool adversarial) {
+Trace run_path(const Scene& scene, WorldOptions o, double seconds, bool adversarial, bool prepare = false,
+               std::uint64_t* fills_in_ticks = nullptr) {
   HapticWorld w = test::world_or_die(scene, o);
   const TorusPath path;
   w.reset(path.position(0.0));
@@ -145,7 +147,10 @@ Trace run_path(const Scene& scene, WorldOptions o, double seconds, bool adversar
       g += Vec3{u(rng), u(rng), u(rng)} * 0.02;
       v = Vec3{u(rng), u(rng), u(rng)} * 20.0;
     }
+    const std::uint64_t before = w.query_stats().cache_fills;
     tr.out.push_back(w.tick(g, v, 1e-3));
+    if (fills_in_ticks) *fills_in_ticks += w.query_stats().cache_fills - before;
+    if (prepare) w.prepare_next_tick();
   }
   return tr;
 }
@@ -191,6 +196,7 @@ TEST(SweepCache, WholeScriptedTorusPathOn134kTrianglesIsIdenticalToTheFullWalk) 
   for (bool fl : {false, true}) {
     const Trace full = run_path(s, options(fl, 0.0), 10.0, false);
     for (double margin : {0.002, 0.0005, 0.02}) expect_identical(run_path(s, options(fl, margin), 10.0, false), full, "cached");
+    expect_identical(run_path(s, options(fl, 0.002), 10.0, false, true), full, "cached, prepared after each tick");
   }
   // The earlier friction step (long sweeps to the goal go straight to the full walk).
   WorldOptions full = options(false, 0.0), cached = options(false, 0.002);
@@ -203,7 +209,42 @@ TEST(SweepCache, AdversarialMotionLeavingTheMarginEveryTickIsIdentical) {
   for (bool fl : {false, true}) {
     const Trace brute = run_path(s, options(fl, 0.0, false), 3.0, true);
     expect_identical(run_path(s, options(fl, 0.002), 3.0, true), brute, "adversarial cached");
+    expect_identical(run_path(s, options(fl, 0.002), 3.0, true, true), brute, "adversarial cached, prepared");
     expect_identical(run_path(s, options(fl, 0.0), 3.0, true), brute, "adversarial bvh");
+  }
+}
+
+// prepare_next_tick() refills the caches where the next motion is expected, after the force: on
+// the scripted path most refills then happen there instead of inside the tick (the same forces,
+// above). Counted, not timed.
+TEST(SweepCache, PreparingAfterEachTickTakesMostRefillsOutOfTheTick) {
+  const Scene s = torus_bench_scene(607, 111);
+  std::uint64_t inside_plain = 0, inside_prepared = 0;
+  (void)run_path(s, options(false, 0.002), 10.0, false, false, &inside_plain);
+  (void)run_path(s, options(false, 0.002), 10.0, false, true, &inside_prepared);
+  EXPECT_GT(inside_plain, 1000u);
+  EXPECT_LT(inside_prepared * 3, inside_plain) << "refills inside the tick: " << inside_prepared << " prepared, "
+                                               << inside_plain << " without";
+}
+
+TEST(SweepCache, PreparingBeforeTheFirstTickOrWithTheCacheOffChangesNothing) {
+  const Scene s = torus_bench_scene(30, 10);
+  for (double margin : {0.0, 0.002}) {
+    HapticWorld a = test::world_or_die(s, options(false, margin));
+    HapticWorld b = test::world_or_die(s, options(false, margin));
+    a.prepare_next_tick();  // nothing to prepare yet: the proxy is placed by the first tick
+    a.prepare_next_tick();
+    const TorusPath path;
+    for (int i = 0; i < 2000; ++i) {
+      const double t = i * 1e-3;
+      const TickOutput x = a.tick(path.position(t), path.velocity(t), 1e-3);
+      const TickOutput y = b.tick(path.position(t), path.velocity(t), 1e-3);
+      a.prepare_next_tick();
+      ASSERT_TRUE(x.force_n.x == y.force_n.x && x.force_n.y == y.force_n.y && x.force_n.z == y.force_n.z) << i;
+    }
+    if (margin == 0.0) {
+      EXPECT_EQ(a.query_stats().cache_fills, 0u);
+    }
   }
 }
 

@@ -23,6 +23,9 @@ struct BenchOptions {
   bool floats = true;
   bool friction_predict = true;   // WorldOptions::friction_predict (false: the earlier friction step)
   double cache_margin_m = WorldOptions{}.query_cache_margin_m;  // WorldOptions::query_cache_margin_m
+  /// Call HapticWorld::prepare_next_tick() after every tick, as the haptic loop does once the
+  /// force is sent; its time is reported apart from the tick's (prepare_*, total_*).
+  bool prepare = true;
 };
 
 struct BenchRow {
@@ -47,6 +50,9 @@ struct BenchRow {
   double served_median_us = 0.0, served_p99_us = 0.0;
   double fill_median_us = 0.0, fill_p99_us = 0.0;
   double walk_median_us = 0.0, walk_p99_us = 0.0;
+  /// prepare_next_tick() after each tick, and tick + prepare together (0 without prepare).
+  double prepare_median_us = 0.0, prepare_p99_us = 0.0;
+  double total_median_us = 0.0, total_p99_us = 0.0;
 };
 
 struct BenchReport {

@@ -101,6 +101,8 @@ struct SweepCache {
   struct Entry {
     T clearance;           // lower bound of distance(triangle, centre) - radius, minus rounding slack
     std::uint32_t packed;  // index into the packed triangles
+    V3<T> u;               // unit direction from the triangle's closest point toward the centre
+    T offset;              // u · closest point: the triangle lies in u · x <= offset
   };
   V3<T> centre{};
   T radius = -1;           // proxy radius it was filled for; < 0: empty
@@ -122,6 +124,8 @@ class TriangleBvh {
  public:
   static constexpr int kMaxDepth = 60;
   static constexpr int kLeafSize = 4;
+  /// Motions up to this many cache margins long are served by one fill centred on the motion.
+  static constexpr T kWholeMotionMargins = T(1.98);
 
   TriangleBvh() = default;
 
@@ -135,12 +139,19 @@ class TriangleBvh {
   /// triangle and moves into it hits at toi 0; one that touches and moves away ignores it.
   bool sweep(const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>& hit) const noexcept;
   /// Same result as sweep() (bit for bit), served from `cache` when the motion stays within
-  /// `margin` of the cache's centre (refilled around the motion otherwise). Motions longer than
-  /// margin / 2 that the cache does not hold and fills that overflow the cache go to sweep().
+  /// `margin` of the cache's centre (refilled around the motion otherwise). A motion longer than
+  /// margin / 2 that the cache does not hold: first the stretch near its start that the cache
+  /// holds; then, up to kWholeMotionMargins margins long, one fill centred on it; longer, a fill
+  /// at its start and that stretch. What stays undecided, and fills that overflow, go to sweep().
   /// `long_from_cache` = false sends every long motion straight to sweep() (for motions not
   /// expected to touch anything near their start, whose refill would be wasted).
   bool sweep_cached(const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>& hit, SweepCache<T>& cache,
                     T margin, bool long_from_cache = true) const noexcept;
+  /// Refills `cache` around `centre` (outside the tick's force path, ahead of the motions it
+  /// is expected to serve). Returns false on overflow (the cache is then empty).
+  bool prefill(SweepCache<T>& cache, const V3<T>& centre, T radius, T margin) const noexcept {
+    return fill_cache(cache, centre, radius, margin);
+  }
   /// Same result, testing every triangle (no hierarchy).
   bool sweep_brute(const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>& hit) const noexcept;
   /// Nearest triangle to p closer than max_distance.
@@ -158,6 +169,10 @@ class TriangleBvh {
                 std::uint32_t& best) const noexcept;
   bool sweep_long_cached(const V3<T>& p, const V3<T>& d, T len, T radius, SweepHit<T>& hit, SweepCache<T>& cache,
                          T margin) const noexcept;
+  // A long motion from the cache's stretch around its start: 1 hit, 0 no hit, -1 undecided.
+  int sweep_stretch(const V3<T>& p, const V3<T>& d, T len, T radius, SweepHit<T>& hit, SweepCache<T>& cache) const noexcept;
+  // The cached triangles a motion within `limit` of the cache's centre can touch.
+  bool serve(const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>& hit, SweepCache<T>& cache, T limit) const noexcept;
   bool fill_cache(SweepCache<T>& cache, const V3<T>& centre, T radius, T margin) const noexcept;
 
   LargeArray<BvhNode> nodes_;

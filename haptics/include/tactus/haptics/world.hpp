@@ -94,6 +94,10 @@ class HapticWorld {
   /// position and velocity; dt_s is the tick period.
   TickOutput tick(const Vec3& device_pos_m, const Vec3& device_vel_m_per_s, double dt_s) noexcept;
 
+  /// After the force is sent: refills the query caches around where the next tick's motion is
+  /// expected (never changes a result; real-time safe).
+  void prepare_next_tick() noexcept;
+
   /// Puts the proxy at the device, or pushed out to the nearest free spot when the device is
   /// within the proxy radius of a surface's front side. Clears friction and passivity state.
   void reset(const Vec3& device_pos_m) noexcept;

@@ -129,6 +129,8 @@ struct HapticPipeline {
     to_supervisor.back() = snap;
     to_render.publish();
     to_supervisor.publish();
+    // The force is out: refill the world's query caches ahead of the proxy for the next tick.
+    if (usable) world.prepare_next_tick();
     if (records && records->size() < records->capacity()) {
       // The truth comes from the simulated transport's state: only while this thread owns the
       // transport (a lost or failed device is being reconnected by the supervisor). The state is

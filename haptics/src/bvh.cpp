@@ -800,7 +800,9 @@ int TriangleBvh<T>::sweep_stretch(const V3<T>& p, const V3<T>& d, T len, T radiu
   SweepHit<T> h = hit;
   bool found = false;
   std::uint32_t best = 0;
-  const V3<T> q = p + d;
+  // Only contacts inside the stretch decide anything, so the plane test skips every triangle the
+  // stretch (plus slack) cannot touch; the exact test still runs on the whole motion.
+  const V3<T> q = len > reach ? p + d * ((reach + guard_) / len) : p + d;
   const T reject = radius + guard_;
   for (std::uint32_t k = 0; k < cache.count; ++k) {
     const auto& e = cache.entries[k];
@@ -819,9 +821,11 @@ int TriangleBvh<T>::sweep_stretch(const V3<T>& p, const V3<T>& d, T len, T radiu
 template <class T>
 bool TriangleBvh<T>::sweep_long_cached(const V3<T>& p, const V3<T>& d, T len, T radius, SweepHit<T>& hit,
                                        SweepCache<T>& cache, T margin) const noexcept {
-  // First the stretch the current cache holds, without refilling it.
-  const bool held = cache.radius == radius && length(p - cache.centre) <= cache.margin * T(0.5);
-  if (held) {
+  // First the stretch the current cache holds, without refilling it: whenever the motion starts
+  // inside the cache's reach, however little of the motion that is (the proxy dropping onto the
+  // next facet after a convex edge touches it within a fraction of a millimetre).
+  const T shift = cache.radius == radius ? length(p - cache.centre) : std::numeric_limits<T>::infinity();
+  if (shift <= cache.margin * T(0.98)) {
     const int r = sweep_stretch(p, d, len, radius, hit, cache);
     if (r >= 0) return r > 0;
   }
@@ -832,7 +836,8 @@ bool TriangleBvh<T>::sweep_long_cached(const V3<T>& p, const V3<T>& d, T len, T 
       const T limit = std::max(length(p - cache.centre), length(p + d - cache.centre));
       if (limit <= cache.margin) return serve(p, d, radius, hit, cache, limit);
     }
-  } else if (!held) {
+  } else if (!(shift <= cache.margin * T(0.5))) {
+    // Longer: a cache around its start, when the current one reached less than half a margin.
     if (fill_cache(cache, p, radius, margin) && length(p - cache.centre) <= cache.margin * T(0.5)) {
       const int r = sweep_stretch(p, d, len, radius, hit, cache);
       if (r >= 0) return r > 0;

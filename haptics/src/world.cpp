@@ -238,14 +238,17 @@ struct HapticWorld::Impl {
     const T r = static_cast<T>(radius_m);
     const double margin = opts.query_cache_margin_m;
     Vec3 ahead = is_finite(next_motion) ? next_motion : Vec3{};
-    const double len = norm(ahead);
-    if (len > 0.9 * margin) ahead = ahead * (0.9 * margin / len);
-    const T keep = static_cast<T>(0.5 * margin);
+    double len = norm(ahead);
+    if (len > 1.9 * margin) {
+      ahead = ahead * (1.9 * margin / len);
+      len = 1.9 * margin;
+    }
+    const T keep = static_cast<T>(std::min(0.95 * margin, std::max(0.5 * margin, 0.5 * len + 0.25 * margin)));
     for (const Object<T>& o : objs) {
       const V3<T> p = to_v3<T>(proxy - o.origin);
       const V3<T> q = p + to_v3<T>(ahead);
-      // Refill when the expected motion would come within half a margin of the cache's edge,
-      // centred on that motion: motions up to half a margin off it are still held.
+      // Refill, centred on the expected motion, when that motion would come within half a margin
+      // of the cache's edge (less for a long one: a slip of up to 1.9 margins is still held).
       if (o.cache.radius == r && std::max(length(p - o.cache.centre), length(q - o.cache.centre)) <= keep) continue;
       (void)o.bvh.prefill(o.cache, p + (q - p) * T(0.5), r, static_cast<T>(margin));
     }

@@ -13,13 +13,16 @@ namespace {
 
 // One tick along the scripted torus path; args: ring segments, tube segments, float (0/1), bvh (0/1),
 // query-cache margin in micrometres (0: off; the default options use 2000), friction prediction
-// (1: WorldOptions::friction_predict, the default; 0: the earlier friction step).
+// (1: WorldOptions::friction_predict, the default; 0: the earlier friction step), prepare (1: each
+// iteration also runs HapticWorld::prepare_next_tick() as the haptic loop does after the force is
+// sent, so the time is the loop's whole CPU per tick; 0: tick() alone).
 void BM_TorusTick(benchmark::State& state) {
   WorldOptions o;
   o.use_float = state.range(2) != 0;
   o.use_bvh = state.range(3) != 0;
   o.query_cache_margin_m = static_cast<double>(state.range(4)) * 1e-6;
   o.friction_predict = state.range(5) != 0;
+  const bool prepare = state.range(6) != 0;
   auto built = HapticWorld::build(torus_bench_scene(static_cast<int>(state.range(0)), static_cast<int>(state.range(1))), o);
   if (!built.ok()) {
     state.SkipWithError(built.error().message.c_str());
@@ -34,6 +37,7 @@ void BM_TorusTick(benchmark::State& state) {
   for (auto _ : state) {
     const double t = static_cast<double>(i % 10000) * 1e-3;
     const auto out = world.tick(path.position(t), path.velocity(t), 1e-3);
+    if (prepare) world.prepare_next_tick();
     benchmark::DoNotOptimize(out);
     contacts += out.contacts;
     ++i;
@@ -42,21 +46,23 @@ void BM_TorusTick(benchmark::State& state) {
   state.counters["constraints_per_tick"] = benchmark::Counter(static_cast<double>(contacts), benchmark::Counter::kAvgIterations);
 }
 BENCHMARK(BM_TorusTick)
-    ->Args({30, 10, 0, 1, 0, 1})
-    ->Args({30, 10, 0, 1, 2000, 1})
-    ->Args({607, 111, 0, 1, 0, 1})
-    ->Args({607, 111, 0, 1, 2000, 1})
-    ->Args({607, 111, 0, 1, 2000, 0})
-    ->Args({607, 111, 0, 1, 6000, 1})
-    ->Args({607, 111, 1, 1, 0, 1})
-    ->Args({607, 111, 1, 1, 2000, 1})
-    ->Args({1000, 500, 0, 1, 0, 1})
-    ->Args({1000, 500, 0, 1, 2000, 1})
-    ->Args({1000, 500, 0, 1, 2000, 0})
-    ->Args({1000, 500, 0, 1, 6000, 1})
-    ->Args({1000, 500, 1, 1, 0, 1})
-    ->Args({1000, 500, 1, 1, 2000, 1})
-    ->Args({30, 10, 0, 0, 0, 1})
+    ->Args({30, 10, 0, 1, 0, 1, 1})
+    ->Args({30, 10, 0, 1, 2000, 1, 1})
+    ->Args({607, 111, 0, 1, 0, 1, 1})
+    ->Args({607, 111, 0, 1, 2000, 1, 1})
+    ->Args({607, 111, 0, 1, 2000, 1, 0})
+    ->Args({607, 111, 0, 1, 2000, 0, 1})
+    ->Args({607, 111, 0, 1, 6000, 1, 1})
+    ->Args({607, 111, 1, 1, 0, 1, 1})
+    ->Args({607, 111, 1, 1, 2000, 1, 1})
+    ->Args({1000, 500, 0, 1, 0, 1, 1})
+    ->Args({1000, 500, 0, 1, 2000, 1, 1})
+    ->Args({1000, 500, 0, 1, 2000, 1, 0})
+    ->Args({1000, 500, 0, 1, 2000, 0, 1})
+    ->Args({1000, 500, 0, 1, 6000, 1, 1})
+    ->Args({1000, 500, 1, 1, 0, 1, 1})
+    ->Args({1000, 500, 1, 1, 2000, 1, 1})
+    ->Args({30, 10, 0, 0, 0, 1, 1})
     ->Unit(benchmark::kMicrosecond);
 
 void BM_BvhBuild(benchmark::State& state) {
@@ -67,7 +73,7 @@ void BM_BvhBuild(benchmark::State& state) {
   }
   state.counters["triangles"] = static_cast<double>(m.triangle_count());
 }
-BENCHMARK(BM_BvhBuild)->Args({607, 111})->Args({1000, 500})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BvhBuild)->Args({607, 111, 1})->Args({1000, 500, 1})->Unit(benchmark::kMillisecond);
 
 void BM_LimiterApply(benchmark::State& state) {
   DeviceInfo info;

@@ -830,9 +830,11 @@ bool TriangleBvh<T>::sweep_long_cached(const V3<T>& p, const V3<T>& d, T len, T 
     if (r >= 0) return r > 0;
   }
   if (len <= margin * kWholeMotionMargins) {
-    // Up to two margins long (a stick-slip jump): a cache centred on the motion holds all of it,
-    // one fill instead of a fill and a full walk.
-    if (fill_cache(cache, p + d * T(0.5), radius, margin)) {
+    // A stick-slip jump, a sweep along the contact planes to the frictionless goal: one fill
+    // centred on the motion holds all of it (beyond two margins long, with the margin widened to
+    // just over half the motion), instead of a fill and a full walk.
+    const T m = std::max(margin, len * T(0.505));
+    if (fill_cache(cache, p + d * T(0.5), radius, m)) {
       const T limit = std::max(length(p - cache.centre), length(p + d - cache.centre));
       if (limit <= cache.margin) return serve(p, d, radius, hit, cache, limit);
     }

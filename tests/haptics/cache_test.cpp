@@ -124,6 +124,17 @@ TEST(SweepCache, OverflowFallsBackToTheFullWalk) {
   EXPECT_TRUE(same(a, b));
   EXPECT_EQ(cache.overflows, 1u);
   EXPECT_EQ(cache.served, 0u);
+  // A long motion (7.5 margins) whose widened fill overflows: the full walk's answer too.
+  const V3<double> q{0.0, 0.5 + 0.15 + 0.0102, 0.0}, e{0.09, -0.004, 0.0};
+  SweepHit<double> c, f;
+  const bool hc = bvh.sweep_cached(q, e, 0.01, c, cache, 0.012);
+  ASSERT_EQ(hc, bvh.sweep(q, e, 0.01, f));
+  if (hc) {
+    EXPECT_TRUE(same(c, f));
+  }
+  EXPECT_EQ(cache.overflows, 2u);
+  EXPECT_EQ(cache.served, 0u);
+  EXPECT_EQ(cache.walks, 2u);
 }
 
 struct Trace {

@@ -124,8 +124,9 @@ class TriangleBvh {
  public:
   static constexpr int kMaxDepth = 60;
   static constexpr int kLeafSize = 4;
-  /// Motions up to this many cache margins long are served by one fill centred on the motion.
-  static constexpr T kWholeMotionMargins = T(1.98);
+  /// Motions up to this many cache margins long that the cache cannot decide are served by one
+  /// fill centred on the motion (its margin widened to hold the motion when needed).
+  static constexpr T kWholeMotionMargins = T(8);
 
   TriangleBvh() = default;
 
@@ -141,8 +142,9 @@ class TriangleBvh {
   /// Same result as sweep() (bit for bit), served from `cache` when the motion stays within
   /// `margin` of the cache's centre (refilled around the motion otherwise). A motion longer than
   /// margin / 2 that the cache does not hold: first the stretch near its start that the cache
-  /// holds; then, up to kWholeMotionMargins margins long, one fill centred on it; longer, a fill
-  /// at its start and that stretch. What stays undecided, and fills that overflow, go to sweep().
+  /// holds; then, up to kWholeMotionMargins margins long, one fill centred on it (margin widened to
+  /// hold it); longer, a fill at its start and that stretch. What stays undecided, and fills that
+  /// overflow, go to sweep().
   /// `long_from_cache` = false sends every long motion straight to sweep() (for motions not
   /// expected to touch anything near their start, whose refill would be wasted).
   bool sweep_cached(const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>& hit, SweepCache<T>& cache,

@@ -73,7 +73,7 @@ void BM_BvhBuild(benchmark::State& state) {
   }
   state.counters["triangles"] = static_cast<double>(m.triangle_count());
 }
-BENCHMARK(BM_BvhBuild)->Args({607, 111, 1})->Args({1000, 500, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BvhBuild)->Args({607, 111})->Args({1000, 500})->Unit(benchmark::kMillisecond);
 
 void BM_LimiterApply(benchmark::State& state) {
   DeviceInfo info;

@@ -716,8 +716,13 @@ bool TriangleBvh<T>::fill_cache(SweepCache<T>& cache, const V3<T>& centre, T rad
         return false;
       }
       if (dist > tol_) {
+        // The plane's offset from the vertices, not from q: the computed q is a rounding away
+        // from the true closest point, which tilts u; whatever u is, the triangle (the hull of
+        // its vertices) lies in u·x <= the largest u·vertex.
         const V3<T> u = (centre - q) * (T(1) / dist);
-        cache.entries[count++] = {c, i, u, dot(u, q)};
+        const T o0 = dot(u, t.v0);
+        const T offset = std::max({o0, o0 + dot(u, t.e1), o0 + dot(u, t.e2)});
+        cache.entries[count++] = {c, i, u, offset};
       } else {
         cache.entries[count++] = {c, i, V3<T>{}, std::numeric_limits<T>::infinity()};
       }
@@ -769,10 +774,11 @@ bool TriangleBvh<T>::serve(const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>
   // Every point of the motion is within `limit` <= margin of the centre. A triangle outside the
   // cache is farther than radius + margin from the centre, so farther than radius (+ slack)
   // from the motion; one inside it can be touched only if its clearance from the centre is at
-  // most `limit`. This holds for a motion of any length. Each entry also carries the plane
-  // through the triangle's closest point to the centre, facing the centre: the triangle lies
-  // behind it, so a motion whose both ends (hence all of it) are more than radius + slack in
-  // front of that plane cannot touch the triangle, and its exact test is skipped.
+  // most `limit`. This holds for a motion of any length. Each entry also carries a plane facing
+  // the centre (its normal the direction from the triangle's closest point to the centre) with
+  // the whole triangle behind it (offset from the farthest vertex), so a motion whose both ends
+  // (hence all of it) are more than radius + slack in front of it cannot touch the triangle, and
+  // its exact test is skipped.
   bool found = false;
   std::uint32_t best = 0;
   const V3<T> q = p + d;

@@ -20,6 +20,8 @@ struct Object {
   std::vector<Vec3> normals;        // world frame, one per position (may be zero)
   std::vector<std::uint32_t> indices;
   mutable SweepCache<T> cache;      // query state of the one proxy (tick thread only)
+  mutable V3<T> overflow_centre{};  // where prepare_next_tick()'s last refill overflowed
+  mutable bool overflowed = false;
 };
 
 struct Constraint {
@@ -247,16 +249,24 @@ struct HapticWorld::Impl {
     for (const Object<T>& o : objs) {
       const V3<T> p = to_v3<T>(proxy - o.origin);
       const V3<T> q = p + to_v3<T>(ahead);
-      // Refill, centred on the expected motion, when that motion would come within half a margin
-      // of the cache's edge (less for a long one: a slip of up to 1.9 margins is still held).
+      // Refill, centred on the expected motion, when that motion's farther end would be more than
+      // `keep` from the cache's centre: half a margin, more for a long predicted slip (one of up to
+      // 1.9 margins is still held). Not again near where a refill overflowed (a mesh too dense
+      // for the cache there: the tick walks the hierarchy instead).
       if (o.cache.radius == r && std::max(length(p - o.cache.centre), length(q - o.cache.centre)) <= keep) continue;
-      (void)o.bvh.prefill(o.cache, p + (q - p) * T(0.5), r, static_cast<T>(margin));
+      const V3<T> centre = p + (q - p) * T(0.5);
+      if (o.overflowed && length(centre - o.overflow_centre) <= static_cast<T>(0.5 * margin)) continue;
+      o.overflowed = !o.bvh.prefill(o.cache, centre, r, static_cast<T>(margin));
+      if (o.overflowed) o.overflow_centre = centre;
     }
   }
 
   template <class T>
   void reset_t(const std::vector<Object<T>>& objs, const Vec3& device) noexcept {
-    for (const Object<T>& o : objs) o.cache.invalidate();
+    for (const Object<T>& o : objs) {
+      o.cache.invalidate();
+      o.overflowed = false;
+    }
     Vec3 p = device;
     if (radius_m > 0.0) {
       for (int it = 0; it < 4; ++it) {
@@ -633,7 +643,7 @@ TickOutput HapticWorld::tick(const Vec3& device_pos_m, const Vec3& device_vel_m_
 
 void HapticWorld::prepare_next_tick() noexcept {
   Impl& w = *impl_;
-  if (w.needs_reset) return;
+  if (w.needs_reset || !is_finite(w.proxy)) return;
   if (w.opts.use_float) w.prepare_t(w.objects_f);
   else w.prepare_t(w.objects_d);
 }

@@ -87,7 +87,7 @@ void long_sweeps_match() {
     const Vec3 radial{std::cos(ph) * std::cos(th), std::cos(ph) * std::sin(th), std::sin(ph)};
     const Vec3 pw = Vec3{0.5 * std::cos(th), 0.5 * std::sin(th), 0.0} + radial * rr;
     // Mostly inward (toward the tube's core), some tangential, some outward; 2 to 40 mm long, a
-    // third of them 1 to 4 mm (one to two margins: a stick-slip jump, served by one fill).
+    // third of them 1 to 4 mm (half a margin to two: a stick-slip jump, served by one fill).
     const double len = i % 3 == 2 ? 0.001 + 0.003 * (0.5 + 0.5 * u(rng)) : 0.002 + 0.038 * (0.5 + 0.5 * u(rng));
     Vec3 dir = radial * (i % 5 == 0 ? 0.3 : (i % 5 == 1 ? 0.0 : -1.0)) + Vec3{u(rng), u(rng), u(rng)} * 0.4;
     dir = normalized(dir);
@@ -111,6 +111,89 @@ void long_sweeps_match() {
 
 TEST(SweepCache, LongMotionsMatchFullWalkAndBruteForceDouble) { long_sweeps_match<double>(); }
 TEST(SweepCache, LongMotionsMatchFullWalkAndBruteForceFloat) { long_sweeps_match<float>(); }
+
+// A point proxy resting a few micrometres above a face (its skin distance in float is ~2.5 µm):
+// a cache filled there has its centre micrometres from the face, where the rounding of the
+// closest point tilts the direction to it the most; a later motion a millimetre or two away that
+// crosses the same face must still be found. Every sweep must be brute force's answer.
+template <class T>
+void point_proxy_at_skin_distance_matches() {
+  const Mesh m = make_torus(0.5, 0.15, 200, 60);
+  const auto bvh = TriangleBvh<T>::build(m.positions, m.indices);
+  SweepCache<T> cache;
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u01(0.0, 1.0), u(-1.0, 1.0), lift(1e-6, 6e-6);
+  int hits = 0;
+  const auto check = [&](const Vec3& from, const Vec3& d, int i) {
+    const V3<T> p = to_v3<T>(from), dt = to_v3<T>(d);
+    SweepHit<T> x, y;
+    const bool hx = bvh.sweep_cached(p, dt, T(0), x, cache, T(0.002));
+    const bool hy = bvh.sweep_brute(p, dt, T(0), y);
+    EXPECT_EQ(hx, hy) << "query " << i;
+    if (hx && hy) {
+      ++hits;
+      EXPECT_TRUE(same(x, y)) << "query " << i;
+    }
+    return hx == hy;
+  };
+  int bad = 0;
+  for (int i = 0; i < 1500 && bad < 5; ++i) {
+    const std::size_t t = static_cast<std::size_t>(u01(rng) * static_cast<double>(m.triangle_count())) % m.triangle_count();
+    const Vec3 a = m.positions[m.indices[3 * t]], b = m.positions[m.indices[3 * t + 1]], c = m.positions[m.indices[3 * t + 2]];
+    const Vec3 n = normalized(cross(b - a, c - a));
+    const auto inside = [&](double wb, double wc) {
+      if (wb + wc > 1.0) {
+        wb = 1.0 - wb;
+        wc = 1.0 - wc;
+      }
+      return a + (b - a) * wb + (c - a) * wc;
+    };
+    // Rest and press in at one point of the face (the cache is filled there), then cross the face
+    // at another point of it.
+    cache.invalidate();
+    bad += check(inside(u01(rng), u01(rng)) + n * lift(rng), n * -2e-6, i) ? 0 : 1;
+    bad += check(inside(u01(rng), u01(rng)) + n * lift(rng), n * -12e-6 + Vec3{u(rng), u(rng), u(rng)} * 2e-6, i) ? 0 : 1;
+  }
+  EXPECT_EQ(bad, 0);
+  EXPECT_GT(hits, 1500);
+}
+
+TEST(SweepCache, PointProxyAtSkinDistanceMatchesBruteForceFloat) { point_proxy_at_skin_distance_matches<float>(); }
+TEST(SweepCache, PointProxyAtSkinDistanceMatchesBruteForceDouble) { point_proxy_at_skin_distance_matches<double>(); }
+
+// Which way a long motion goes: up to 8 margins, one fill centred on it serves it whole (the
+// margin widened past two margins); longer, a fill at its start and its stretch, then the walk.
+TEST(SweepCache, LongMotionsUpToEightMarginsAreServedByOneFillCentredOnThem) {
+  const Mesh m = make_torus(0.5, 0.15, 200, 60);
+  const auto bvh = TriangleBvh<double>::build(m.positions, m.indices);
+  const double margin = 0.002;
+  const V3<double> p{0.0, 0.5 + 0.15 + 0.0102, 0.0};  // 0.2 mm above the outer equator
+  for (const double len : {0.003, 0.012, 0.0155}) {
+    for (const V3<double> dir : {V3<double>{1.0, 0.0, 0.0}, V3<double>{0.6, -0.8, 0.0}}) {
+      SweepCache<double> cache;  // empty: nothing held
+      const V3<double> d = dir * len;
+      SweepHit<double> a, b;
+      const bool ha = bvh.sweep_cached(p, d, 0.01, a, cache, margin);
+      ASSERT_EQ(ha, bvh.sweep_brute(p, d, 0.01, b)) << len;
+      if (ha) {
+        EXPECT_TRUE(same(a, b)) << len;
+      }
+      EXPECT_EQ(cache.fills, 1u) << len;
+      EXPECT_EQ(cache.served, 1u) << len;
+      EXPECT_EQ(cache.walks, 0u) << len;
+      EXPECT_GE(cache.margin, std::max(margin, 0.5 * len)) << len;
+      EXPECT_NEAR(cache.centre.x, p.x + 0.5 * d.x, 1e-12) << len;
+    }
+  }
+  // 10 margins, tangential, touching nothing: a fill at its start, whose stretch cannot decide.
+  SweepCache<double> cache;
+  const V3<double> d{0.02, 0.0, 0.0};
+  SweepHit<double> a, b;
+  ASSERT_EQ(bvh.sweep_cached(p, d, 0.01, a, cache, margin), bvh.sweep_brute(p, d, 0.01, b));
+  EXPECT_EQ(cache.fills, 1u);
+  EXPECT_NEAR(cache.centre.x, p.x, 1e-12);
+  EXPECT_EQ(cache.served + cache.walks, 1u);
+}
 
 TEST(SweepCache, OverflowFallsBackToTheFullWalk) {
   // A fine torus: a 10 mm proxy has more than kCapacity triangles within 50 mm of the margin.
@@ -257,6 +340,30 @@ TEST(SweepCache, PreparingBeforeTheFirstTickOrWithTheCacheOffChangesNothing) {
       EXPECT_EQ(a.query_stats().cache_fills, 0u);
     }
   }
+}
+
+// Where the mesh is too dense for the cache (a refill overflows), prepare_next_tick() does not
+// try the same refill again every tick: at most one more overflow than the ticks make alone.
+TEST(SweepCache, PreparingDoesNotRepeatAnOverflowingRefill) {
+  const Scene s = torus_bench_scene(600, 200);
+  std::uint64_t overflows[2] = {0, 0}, settled_overflows = 0;
+  for (int prepare = 0; prepare < 2; ++prepare) {
+    HapticWorld w = test::world_or_die(s, options(false, 0.05));
+    const TorusPath path;
+    const Vec3 g = path.position(2.0);  // pressed into the tube
+    w.reset(path.position(0.0));
+    std::uint64_t at_rest = 0;
+    for (int i = 0; i < 300; ++i) {
+      // A sideways push that keeps the proxy sliding a little (every slide sweeps).
+      (void)w.tick(g + Vec3{0.0, 0.0, 0.02 * (i % 2)}, Vec3{}, 1e-3);
+      if (prepare) w.prepare_next_tick();
+      if (i == 49) at_rest = w.query_stats().cache_overflows;  // after the first slide onto the tube
+    }
+    overflows[prepare] = w.query_stats().cache_overflows - at_rest;
+    if (!prepare) settled_overflows = overflows[0];
+  }
+  EXPECT_GT(settled_overflows, 50u) << "the cache must overflow here for the test to mean anything";
+  EXPECT_LE(overflows[1], overflows[0] + 1) << "with prepare " << overflows[1] << ", without " << overflows[0];
 }
 
 TEST(SweepCache, NegativeOrNonFiniteMarginIsASetupError) {

@@ -102,7 +102,8 @@ struct SweepCache {
     T clearance;           // lower bound of distance(triangle, centre) - radius, minus rounding slack
     std::uint32_t packed;  // index into the packed triangles
     V3<T> u;               // unit direction from the triangle's closest point toward the centre
-    T offset;              // u · closest point: the triangle lies in u · x <= offset
+                           // (zero when the centre is on the triangle: the plane test never skips)
+    T offset;              // largest u · vertex: the whole triangle lies in u · x <= offset
   };
   V3<T> centre{};
   T radius = -1;           // proxy radius it was filled for; < 0: empty

@@ -2,8 +2,12 @@
 
 #include "tactus/runtime/report.hpp"
 
+#include <fcntl.h>
 #include <sys/utsname.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <string_view>
 
 #include <algorithm>
 #include <array>
@@ -22,6 +26,37 @@ std::string read_first_line(const char* path) {
   return line;
 }
 
+/// The mode a PREEMPT_DYNAMIC kernel runs in, and where it was read: debugfs names the choices
+/// with the active one in parentheses; without debugfs, a `preempt=` boot parameter, else the
+/// kernel's own boot line "Dynamic Preempt: MODE" in its log (readable by root; bounded read).
+std::string dynamic_preempt_mode() {
+  const std::string dbg = read_first_line("/sys/kernel/debug/sched/preempt");
+  if (const auto l = dbg.find('('), r = dbg.find(')'); l != std::string::npos && r != std::string::npos && r > l) {
+    return dbg.substr(l + 1, r - l - 1) + ", debugfs";
+  }
+  std::istringstream cmdline(read_first_line("/proc/cmdline"));
+  for (std::string word; cmdline >> word;) {
+    if (word.rfind("preempt=", 0) == 0) return word.substr(8) + ", boot parameter";
+  }
+  const int fd = open("/dev/kmsg", O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return {};
+  std::string mode;
+  std::array<char, 8192> rec{};
+  for (int i = 0; i < 100000 && mode.empty(); ++i) {
+    const ssize_t n = read(fd, rec.data(), rec.size() - 1);
+    if (n < 0 && errno == EPIPE) continue;  // a record was overwritten while reading: go on
+    if (n <= 0) break;                      // EAGAIN: the end of the log
+    const std::string_view text(rec.data(), static_cast<std::size_t>(n));
+    const auto at = text.find("Dynamic Preempt: ");
+    if (at == std::string_view::npos) continue;
+    std::string_view rest = text.substr(at + 17);
+    rest = rest.substr(0, rest.find_first_of("\n\r "));
+    mode = std::string(rest) + ", kernel log";
+  }
+  close(fd);
+  return mode;
+}
+
 }  // namespace
 
 Environment read_environment(const RealtimeGrant& grant) {
@@ -33,11 +68,11 @@ Environment read_environment(const RealtimeGrant& grant) {
   utsname u{};
   if (uname(&u) == 0) e.kernel = std::string(u.release) + " " + u.version;
   const std::string v = e.kernel;
-  const std::string dyn = read_first_line("/sys/kernel/debug/sched/preempt");
   if (v.find("PREEMPT_RT") != std::string::npos || v.find("PREEMPT RT") != std::string::npos) {
     e.preemption = "PREEMPT_RT";
   } else if (v.find("PREEMPT_DYNAMIC") != std::string::npos) {
-    e.preemption = "PREEMPT_DYNAMIC" + (dyn.empty() ? std::string() : " (" + dyn + ")");
+    const std::string mode = dynamic_preempt_mode();
+    e.preemption = "PREEMPT_DYNAMIC (" + (mode.empty() ? std::string("mode unknown") : mode) + ")";
   } else if (v.find("PREEMPT") != std::string::npos) {
     e.preemption = "PREEMPT";
   } else {

@@ -2,6 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <string>
+
+#include "tactus/runtime/latency.hpp"
+#include "tactus/runtime/rt_thread.hpp"
+
 namespace tactus::runtime {
 namespace {
 
@@ -52,6 +58,39 @@ TEST(PeriodicThread, RealThreadReportsWhatWasGranted) {
   EXPECT_GE(loop.stats().ticks, 50u);
   EXPECT_GT(loop.stats().achieved_hz, 500.0);
   EXPECT_LT(loop.stats().achieved_hz, 1100.0);
+}
+
+}  // namespace
+}  // namespace tactus::runtime
+
+// The environment header says which preemption model the kernel runs: on a PREEMPT_DYNAMIC kernel
+// the mode it was booted in (none, voluntary, full) and where that was read, or that it is unknown.
+namespace tactus::runtime {
+namespace {
+
+std::string first_line(const char* path) {
+  std::ifstream f(path);
+  std::string line;
+  std::getline(f, line);
+  return line;
+}
+
+TEST(Environment, NamesThePreemptionModelTheKernelRuns) {
+  const Environment e = read_environment(RealtimeGrant{});
+  ASSERT_FALSE(e.preemption.empty());
+  ASSERT_FALSE(e.kernel.empty());
+  if (e.kernel.find("PREEMPT_DYNAMIC") != std::string::npos && e.kernel.find("PREEMPT_RT") == std::string::npos) {
+    EXPECT_EQ(e.preemption.rfind("PREEMPT_DYNAMIC (", 0), 0u) << e.preemption;
+    EXPECT_EQ(e.preemption.back(), ')') << e.preemption;
+    const std::string cmdline = first_line("/proc/cmdline");
+    const auto at = cmdline.find("preempt=");
+    if (at != std::string::npos && (at == 0 || cmdline[at - 1] == ' ')) {
+      const std::string mode = cmdline.substr(at + 8, cmdline.find(' ', at) - at - 8);
+      EXPECT_NE(e.preemption.find(mode), std::string::npos) << e.preemption << " vs boot parameter " << mode;
+    }
+  }
+  EXPECT_FALSE(e.clocksource.empty());
+  EXPECT_GE(e.cpus, 1);
 }
 
 }  // namespace

@@ -68,13 +68,6 @@ TEST(PeriodicThread, RealThreadReportsWhatWasGranted) {
 namespace tactus::runtime {
 namespace {
 
-std::string first_line(const char* path) {
-  std::ifstream f(path);
-  std::string line;
-  std::getline(f, line);
-  return line;
-}
-
 TEST(Environment, NamesThePreemptionModelTheKernelRuns) {
   const Environment e = read_environment(RealtimeGrant{});
   ASSERT_FALSE(e.preemption.empty());
@@ -82,7 +75,9 @@ TEST(Environment, NamesThePreemptionModelTheKernelRuns) {
   if (e.kernel.find("PREEMPT_DYNAMIC") != std::string::npos && e.kernel.find("PREEMPT_RT") == std::string::npos) {
     EXPECT_EQ(e.preemption.rfind("PREEMPT_DYNAMIC (", 0), 0u) << e.preemption;
     EXPECT_EQ(e.preemption.back(), ')') << e.preemption;
-    const std::string cmdline = first_line("/proc/cmdline");
+    std::ifstream boot("/proc/cmdline");
+    std::string cmdline;
+    std::getline(boot, cmdline);
     const auto at = cmdline.find("preempt=");
     if (at != std::string::npos && (at == 0 || cmdline[at - 1] == ' ')) {
       const std::string mode = cmdline.substr(at + 8, cmdline.find(' ', at) - at - 8);

@@ -91,7 +91,7 @@ Result<Run> run_case(const Scene& scene, const BenchOptions& o, bool use_float, 
       prepare_ns.push_back(ns_between(b, c));
       total_ns.push_back(ns_between(a, c));
     }
-    q0 = world.query_stats();
+    q0 = o.prepare ? world.query_stats() : q1;  // the refills prepare made belong to no tick
     run.forces.push_back(out.force_n);
     if (out.contacts > 0) {
       ++r.contact_ticks;

@@ -379,6 +379,13 @@ inline float box_distance2_f(const BvhNode& n, float px, float py, float pz) noe
   return ex * ex + ey * ey + ez * ez;
 }
 
+/// True when the segment [p, q] lies entirely more than `reject` in front of a cache entry's
+/// plane, so the entry's triangle (behind that plane) cannot be touched along it.
+template <class E, class V>
+inline bool behind_plane(const E& e, const V& p, const V& q, decltype(e.offset) reject) noexcept {
+  return std::min(dot(e.u, p), dot(e.u, q)) - e.offset > reject;
+}
+
 /// Smallest root s in [0, best) of |m + s·d|² = r² entered from outside (a·s² + 2b·s + c = 0).
 template <class T>
 inline bool entering_root(T a, T b, T c, T best, T& s) noexcept {
@@ -786,7 +793,7 @@ bool TriangleBvh<T>::serve(const V3<T>& p, const V3<T>& d, T radius, SweepHit<T>
   for (std::uint32_t k = 0; k < cache.count; ++k) {
     const auto& e = cache.entries[k];
     if (e.clearance > limit) break;
-    if (std::min(dot(e.u, p), dot(e.u, q)) - e.offset > reject) continue;
+    if (behind_plane(e, p, q, reject)) continue;
     test_one(e.packed, p, d, radius, hit, found, best);
   }
   return found;
@@ -813,7 +820,7 @@ int TriangleBvh<T>::sweep_stretch(const V3<T>& p, const V3<T>& d, T len, T radiu
   for (std::uint32_t k = 0; k < cache.count; ++k) {
     const auto& e = cache.entries[k];
     if (e.clearance > shift + std::min(h.toi * len, reach)) break;
-    if (std::min(dot(e.u, p), dot(e.u, q)) - e.offset > reject) continue;  // see serve()
+    if (behind_plane(e, p, q, reject)) continue;
     test_one(e.packed, p, d, radius, h, found, best);
   }
   if (found ? h.toi * len <= reach : len <= reach) {

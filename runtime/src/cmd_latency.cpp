@@ -23,6 +23,7 @@ struct LatencyFlags {
   SessionFlags session;
   std::filesystem::path csv, trace_events, svg;
   bool vs_cyclictest = false;
+  bool cyclictest_alone = false;
   double stall_render_ms = 0.0;
 };
 
@@ -59,7 +60,15 @@ int latency_command(const LatencyFlags& lf) {
   auto devices = runtime::open_devices(device_choice(f, *scene), clock);
   if (!devices) return fail(devices.error().message);
   const runtime::SessionDevices sd = devices->session_devices();
+  // cyclictest beside the loops: it starts once both run, at the haptic loop's rate and
+  // priority, and is stopped when the session ends (or, --cyclictest-alone, runs after it).
+  const int ct_interval_us = static_cast<int>(std::lround(1e6 / f.haptic_hz));
+  runtime::Cyclictest cyclictest;
+  if (lf.vs_cyclictest && !lf.cyclictest_alone)
+    opts->on_loops_started = [&] { cyclictest.start(f.duration_s, ct_interval_us, f.priority); };
   auto report = runtime::run_session(*scene, sd, *opts, clock, stop);
+  std::optional<runtime::CyclictestResult> ct;
+  if (lf.vs_cyclictest && !lf.cyclictest_alone) ct = cyclictest.finish(true);
   if (!report) return fail(report.error().message);
   runtime::SessionReport& r = *report;
 
@@ -81,18 +90,19 @@ int latency_command(const LatencyFlags& lf) {
     }
   }
   const runtime::Environment env = runtime::read_environment(r.grant);
-  std::optional<runtime::CyclictestResult> ct;
-  if (lf.vs_cyclictest) {
-    ct = runtime::run_cyclictest(std::max(1.0, f.duration_s), static_cast<int>(std::lround(1e6 / f.haptic_hz)), f.priority);
-  }
+  if (lf.cyclictest_alone && !stop.load()) ct = runtime::run_cyclictest(std::max(1.0, f.duration_s), ct_interval_us, f.priority);
 
   // ---- terminal table ----
   std::printf("tactus latency — %s, %.1f s\n", devices->description.c_str(), f.duration_s);
+  std::string affinity = env.affinity;
+  if (r.isolation.moved > 0)
+    affinity += " (" + std::to_string(r.isolation.moved) + " other threads moved to " + r.isolation.others + ")";
   std::printf("  scheduling %s | timer slack %ld ns | affinity %s | mlockall %s\n", env.scheduling.c_str(),
-              env.timer_slack_ns, env.affinity.c_str(), env.memory_locked ? "yes" : "no");
+              env.timer_slack_ns, affinity.c_str(), env.memory_locked ? "yes" : "no");
   std::printf("  kernel %s | preemption %s | clocksource %s | %d CPUs\n", env.kernel.c_str(), env.preemption.c_str(),
               env.clocksource.c_str(), env.cpus);
   if (!r.grant.notes.empty()) std::printf("  refused: %s\n", r.grant.notes.c_str());
+  if (!r.isolation.notes.empty()) std::printf("  %s\n", r.isolation.notes.c_str());
   std::printf("  haptic %.1f Hz (budget 1000), %llu ticks, %llu missed periods, %llu overruns; render %.1f Hz (budget 30-90), %llu frames, %llu dropped\n",
               r.haptic_hz, static_cast<unsigned long long>(r.haptic.ticks), static_cast<unsigned long long>(r.haptic.missed),
               static_cast<unsigned long long>(r.haptic.overruns), r.render_hz, static_cast<unsigned long long>(r.frames),
@@ -114,7 +124,8 @@ int latency_command(const LatencyFlags& lf) {
   if (ct) {
     if (ct->error.empty()) {
       const Percentiles c = ct->latency_ns.summary(1000.0), o = r.haptic.period_error_ns.summary(1000.0);
-      std::printf("  vs cyclictest (%s):\n", ct->command.c_str());
+      std::printf("  vs cyclictest (%s, %s):\n", ct->command.c_str(),
+                  lf.cyclictest_alone ? "alone, after the session" : "beside the loops");
       std::printf("  %-26s %9.1f %9.1f %9.1f %9.1f %10.1f\n", "cyclictest wake-up", c.p50, c.p90, c.p99, c.p999, c.max);
       std::printf("  %-26s %9.1f %9.1f %9.1f %9.1f %10.1f   p99 ratio %.2f\n", "tactus period error", o.p50, o.p90, o.p99,
                   o.p999, o.max, c.p99 > 0 ? o.p99 / c.p99 : 0.0);
@@ -134,7 +145,11 @@ int latency_command(const LatencyFlags& lf) {
     if (transport_delay_ns) j["transport_delay_us"] = *transport_delay_ns / 1e3;
     if (age_at_force_ns) j["sample_age_at_force_us"] = *age_at_force_ns / 1e3;
     if (driver_input_to_force.count()) j["receive_to_force_us"] = runtime::distribution_us(driver_input_to_force);
-    if (ct && ct->error.empty()) j["cyclictest_us"] = runtime::distribution_us(ct->latency_ns);
+    if (ct && ct->error.empty()) {
+      j["cyclictest_us"] = runtime::distribution_us(ct->latency_ns);
+      j["cyclictest_run"] = lf.cyclictest_alone ? "alone after the session" : "beside the loops";
+      j["cyclictest_command"] = ct->command;
+    }
     if (auto st = runtime::write_json_file(f.json, j); !st) return fail(st.error().message);
   }
   if (!lf.csv.empty()) {
@@ -161,7 +176,11 @@ void add_latency_command(CLI::App& app, int& exit_code) {
   sub->add_option("--svg", flags->svg, "Histogram of period error and tick compute time as SVG");
   sub->add_option("--stall-render", flags->stall_render_ms, "Fault: stall the render loop once for MS milliseconds, mid-run")
       ->check(CLI::Range(0.0, 10000.0));
-  sub->add_flag("--vs-cyclictest", flags->vs_cyclictest, "Also run cyclictest (rt-tests) and print it beside ours");
+  sub->add_flag("--vs-cyclictest", flags->vs_cyclictest,
+                "Run cyclictest (rt-tests) beside the loops and print its wake-up latency beside our period error");
+  sub->add_flag("--cyclictest-alone", flags->cyclictest_alone,
+                "With --vs-cyclictest: run cyclictest alone, after the session, for the same duration")
+      ->needs("--vs-cyclictest");
   sub->callback([flags, &exit_code] { exit_code = latency_command(*flags); });
 }
 

@@ -51,6 +51,7 @@ int run_command(const SessionFlags& f, bool hud) {
   if (report->frame_png) std::cout << "; last frame " << report->frame_png->string();
   std::cout << "\n";
   if (!report->grant.notes.empty()) std::cerr << "tactus run: real-time: " << report->grant.notes << "\n";
+  if (!report->isolation.notes.empty()) std::cerr << "tactus run: real-time: " << report->isolation.notes << "\n";
   std::filesystem::path json_path = f.json;
   if (json_path.empty() && !f.out_dir.empty()) json_path = f.out_dir / "run.json";
   if (!json_path.empty()) {

@@ -1,19 +1,28 @@
 #include "tactus/runtime/latency.hpp"
 
+#include "tactus/core/clock.hpp"
 #include "tactus/runtime/report.hpp"
 
 #include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
 #include <sys/utsname.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
+#include <string>
 #include <string_view>
+#include <vector>
 
 namespace tactus::runtime {
 namespace {
@@ -161,34 +170,139 @@ std::optional<double> motion_aligned_delay_ns(const std::vector<TickRecord>& tic
   return (lo + hi) / 2.0;
 }
 
-CyclictestResult run_cyclictest(double duration_s, int interval_us, int priority) {
-  CyclictestResult res;
-  const long loops = std::max(1L, std::lround(duration_s * 1e6 / interval_us));
-  // -q quiet, -m mlockall, -h histogram up to 10 ms in µs buckets, one thread.
-  std::ostringstream cmd;
-  cmd << "cyclictest -q -m -t1 -p" << priority << " -i" << interval_us << " -l" << loops << " -h10000 2>&1";
-  res.command = cmd.str();
-  FILE* p = ::popen(res.command.c_str(), "r");
-  if (p == nullptr) {
-    res.error = "cannot start cyclictest";
-    return res;
-  }
-  std::array<char, 512> buf{};
-  std::string all;
-  while (std::fgets(buf.data(), buf.size(), p)) {
-    const std::string line = buf.data();
-    all += line;
-    if (line.empty() || line[0] == '#') continue;
+namespace {
+
+/// Parses cyclictest's histogram: "BUCKET_US COUNT" lines; '#' lines are comments, among them
+/// "# Histogram Overflows: N" (wake-ups past the last bucket) and "# Max Latencies: US". The
+/// overflows are counted at the last bucket, the longest of them at the maximum.
+void parse_cyclictest_histogram(const std::string& out, int buckets, Histogram& h) {
+  std::istringstream in(out);
+  long overflows = 0, max_us = 0;
+  for (std::string line; std::getline(in, line);) {
     long us = 0, count = 0;
-    if (std::sscanf(line.c_str(), "%ld %ld", &us, &count) == 2) {
-      for (long i = 0; i < count; ++i) res.latency_ns.record(us * 1000);
+    if (std::sscanf(line.c_str(), "# Histogram Overflows: %ld", &count) == 1) {
+      overflows = count;
+    } else if (std::sscanf(line.c_str(), "# Max Latencies: %ld", &us) == 1) {
+      max_us = us;
+    } else if (!line.empty() && line[0] != '#' && std::sscanf(line.c_str(), "%ld %ld", &us, &count) == 2 && us >= 0) {
+      for (long i = 0; i < count; ++i) h.record(us * 1000);
     }
   }
-  const int st = ::pclose(p);
-  if (res.latency_ns.count() == 0) {
-    res.error = st != 0 ? "cyclictest failed (is rt-tests installed?): " + all.substr(0, 200) : "cyclictest printed no histogram";
+  for (long i = 0; i < overflows; ++i) {
+    const long us = i == 0 && max_us >= buckets ? max_us : buckets;
+    h.record(static_cast<std::int64_t>(us) * 1000);
   }
-  return res;
+}
+
+constexpr int kCyclictestBuckets = 10000;  // -h: µs buckets, 10 ms
+
+}  // namespace
+
+Cyclictest::~Cyclictest() {
+  if (pid_ > 0) (void)finish(true);
+}
+
+void Cyclictest::start(double duration_s, int interval_us, int priority) {
+  if (pid_ > 0) (void)finish(true);
+  res_ = {};
+  duration_s_ = duration_s;
+  const long loops = duration_s > 0 ? std::max(1L, std::lround(duration_s * 1e6 / interval_us)) : 0;
+  // -q quiet (the histogram at the end), -m mlockall, -t1 one thread, -h histogram in µs buckets;
+  // -l 0 runs until signalled.
+  std::vector<std::string> args = {"cyclictest", "-q", "-m", "-t1", "-p" + std::to_string(priority),
+                                   "-i" + std::to_string(interval_us), "-l" + std::to_string(loops),
+                                   "-h" + std::to_string(kCyclictestBuckets)};
+  for (const auto& a : args) res_.command += (res_.command.empty() ? "" : " ") + a;
+  int fds[2];
+  if (pipe2(fds, O_CLOEXEC) != 0) {
+    res_.error = std::string("cannot start cyclictest: pipe: ") + std::strerror(errno);
+    return;
+  }
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_adddup2(&fa, fds[1], STDOUT_FILENO);
+  posix_spawn_file_actions_adddup2(&fa, fds[1], STDERR_FILENO);
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawnp(&pid, "cyclictest", &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  close(fds[1]);
+  if (rc != 0) {
+    close(fds[0]);
+    res_.error = rc == ENOENT ? "cyclictest not found (install rt-tests)"
+                              : std::string("cannot start cyclictest: ") + std::strerror(rc);
+    return;
+  }
+  pid_ = pid;
+  fd_ = fds[0];
+}
+
+CyclictestResult Cyclictest::finish(bool stop_now) {
+  if (pid_ <= 0) return std::move(res_);
+  const std::int64_t t0 = MonotonicClock::instance().now_ns();
+  // Without stop_now: its own duration plus a grace, then it is stopped; after SIGINT, 3 s to
+  // print its histogram, then SIGKILL.
+  std::int64_t deadline = stop_now ? t0 : t0 + static_cast<std::int64_t>((duration_s_ + 10.0) * 1e9);
+  bool interrupted = false, killed = false, eof = false;
+  std::string out;
+  std::array<char, 65536> buf{};
+  for (;;) {
+    const std::int64_t now = MonotonicClock::instance().now_ns();
+    if (now >= deadline) {
+      if (!interrupted) {
+        kill(pid_, SIGINT);
+        interrupted = true;
+        deadline = now + 3'000'000'000;
+      } else if (!killed) {
+        kill(pid_, SIGKILL);
+        killed = true;
+        deadline = now + 3'000'000'000;
+      } else {
+        break;
+      }
+    }
+    pollfd pfd{fd_, POLLIN, 0};
+    const int wait_ms = static_cast<int>(std::clamp<std::int64_t>((deadline - now) / 1'000'000 + 1, 1, 1000));
+    const int pr = poll(&pfd, 1, wait_ms);
+    if (pr < 0 && errno != EINTR) break;
+    if (pr <= 0) continue;
+    const ssize_t n = read(fd_, buf.data(), buf.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {  // EOF: cyclictest closed its output (it is exiting)
+      eof = true;
+      break;
+    }
+    out.append(buf.data(), static_cast<std::size_t>(n));
+  }
+  close(fd_);
+  fd_ = -1;
+  int status = 0;
+  if (!eof && !killed) kill(pid_, SIGKILL);  // a read error: do not leave it running
+  while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+  }
+  pid_ = -1;
+  parse_cyclictest_histogram(out, kCyclictestBuckets, res_.latency_ns);
+  if (res_.latency_ns.count() == 0) {
+    std::string said = out.substr(0, 200);
+    while (!said.empty() && std::isspace(static_cast<unsigned char>(said.back()))) said.pop_back();
+    const bool failed = !WIFEXITED(status) || WEXITSTATUS(status) != 0;
+    if (killed) {
+      res_.error = "cyclictest did not end on SIGINT and was killed";
+    } else if (failed) {
+      res_.error = "cyclictest failed" + (said.empty() ? std::string() : ": " + said);
+    } else {
+      res_.error = "cyclictest printed no histogram";
+    }
+  }
+  return std::move(res_);
+}
+
+CyclictestResult run_cyclictest(double duration_s, int interval_us, int priority) {
+  Cyclictest c;
+  c.start(duration_s, interval_us, priority);
+  return c.finish(false);
 }
 
 Status write_trace_events(const std::filesystem::path& path, const SessionReport& r) {

@@ -24,7 +24,10 @@ nlohmann::json session_json(const SessionReport& r) {
                    {"timer_slack_ns", r.grant.timer_slack_ns},
                    {"pinned_cpu", r.grant.pinned_cpu},
                    {"affinity", r.grant.affinity},
-                   {"notes", r.grant.notes}};
+                   {"other_threads_moved", r.isolation.moved},
+                   {"other_threads_affinity", r.isolation.others},
+                   {"notes", r.grant.notes + (r.grant.notes.empty() || r.isolation.notes.empty() ? "" : "; ") +
+                                 r.isolation.notes}};
   j["haptic_ticks"] = r.haptic.ticks;
   j["haptic_missed_periods"] = r.haptic.missed;
   j["haptic_overruns"] = r.haptic.overruns;

@@ -5,8 +5,13 @@
 #include <sys/mman.h>
 #include <sys/prctl.h>
 
+#include <dirent.h>
+#include <unistd.h>
+
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
+#include <set>
 #include <string>
 
 namespace tactus::runtime {
@@ -17,10 +22,7 @@ void add_note(RealtimeGrant& g, const std::string& note) {
   g.notes += note;
 }
 
-std::string affinity_list() {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  if (pthread_getaffinity_np(pthread_self(), sizeof(set), &set) != 0) return "?";
+std::string cpu_list(const cpu_set_t& set) {
   std::string out;
   int run_start = -1;
   for (int c = 0; c <= CPU_SETSIZE; ++c) {
@@ -34,6 +36,27 @@ std::string affinity_list() {
     }
   }
   return out;
+}
+
+std::string affinity_list() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (pthread_getaffinity_np(pthread_self(), sizeof(set), &set) != 0) return "?";
+  return cpu_list(set);
+}
+
+/// The kernel ids of this process's threads, from /proc/self/task.
+std::set<long> thread_ids() {
+  std::set<long> ids;
+  DIR* d = opendir("/proc/self/task");
+  if (d == nullptr) return ids;
+  while (const dirent* e = readdir(d)) {
+    char* end = nullptr;
+    const long tid = std::strtol(e->d_name, &end, 10);
+    if (end != e->d_name && *end == '\0' && tid > 0) ids.insert(tid);
+  }
+  closedir(d);
+  return ids;
 }
 
 }  // namespace
@@ -93,7 +116,43 @@ RealtimeGrant apply_realtime(const RealtimeRequest& req) {
   const int slack = prctl(PR_GET_TIMERSLACK, 0, 0, 0, 0);
   g.timer_slack_ns = slack;
   g.affinity = affinity_list();
+  g.tid = static_cast<long>(gettid());
   return g;
+}
+
+Isolation keep_other_threads_off(int cpu, long keep_tid) {
+  Isolation iso;
+  cpu_set_t rest;
+  CPU_ZERO(&rest);
+  if (cpu < 0 || cpu >= CPU_SETSIZE || pthread_getaffinity_np(pthread_self(), sizeof(rest), &rest) != 0) {
+    iso.notes = "other threads not moved: cannot read this thread's CPU mask";
+    return iso;
+  }
+  CPU_CLR(cpu, &rest);
+  if (CPU_COUNT(&rest) == 0) {
+    iso.notes = "other threads not moved: no CPU but " + std::to_string(cpu) + " to move them to";
+    return iso;
+  }
+  // A thread that has not been moved yet may start another one while the list is read: passes
+  // repeat until one finds no thread it has not seen (bounded; a thread created after that
+  // inherits the mask of a moved creator).
+  std::set<long> seen{keep_tid};
+  for (int pass = 0; pass < 4; ++pass) {
+    bool any_new = false;
+    for (const long tid : thread_ids()) {
+      if (!seen.insert(tid).second) continue;
+      any_new = true;
+      if (sched_setaffinity(static_cast<pid_t>(tid), sizeof(rest), &rest) == 0) {
+        ++iso.moved;
+      } else if (errno != ESRCH) {  // ESRCH: the thread ended meanwhile
+        if (!iso.notes.empty()) iso.notes += "; ";
+        iso.notes += "thread " + std::to_string(tid) + " not moved: " + std::strerror(errno);
+      }
+    }
+    if (!any_new) break;
+  }
+  if (iso.moved > 0) iso.others = cpu_list(rest);
+  return iso;
 }
 
 }  // namespace tactus::runtime

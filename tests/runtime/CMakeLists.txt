@@ -1,9 +1,11 @@
 tactus_add_test(NAME runtime_tests SOURCES
   haptic_pipeline_test.cpp
   periodic_thread_test.cpp
+  cyclictest_test.cpp
   ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp  # counts heap allocations in this executable
   LIBS tactus::runtime)
 target_include_directories(runtime_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(runtime_tests PRIVATE FAKE_CYCLICTEST_DIR="${PROJECT_SOURCE_DIR}/tests/support/fake_cyclictest")
 
 # The two loops together: run under TSan in CI (label concurrency).
 tactus_add_test(NAME session_tests SOURCES session_test.cpp fault_test.cpp finger_forces_test.cpp LIBS tactus::runtime
@@ -12,7 +14,8 @@ tactus_add_test(NAME session_tests SOURCES session_test.cpp fault_test.cpp finge
 # End to end through the `tactus` executable: CLI errors and the headless slice.
 tactus_add_test(NAME cli_tests SOURCES cli_test.cpp LIBS tactus::core nlohmann_json::nlohmann_json PkgConfig::STB
                 LABELS gl)
-target_compile_definitions(cli_tests PRIVATE TACTUS_EXE="$<TARGET_FILE:tactus>" TACTUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(cli_tests PRIVATE TACTUS_EXE="$<TARGET_FILE:tactus>" TACTUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             FAKE_CYCLICTEST_DIR="${PROJECT_SOURCE_DIR}/tests/support/fake_cyclictest")
 add_dependencies(cli_tests tactus)
 
 # `tactus run --window` on a private Xvfb display (label window); skips only without Xvfb.

@@ -26,11 +26,12 @@ struct RunResult {
   std::string err;
 };
 
-RunResult run(const std::string& args) {
+/// Runs `tactus ARGS` (after `ENV`, shell variable assignments, when given).
+RunResult run(const std::string& args, const std::string& env = "") {
   static int n = 0;
   const auto dir = std::filesystem::temp_directory_path();
   const auto err_path = dir / ("tactus_cli_err_" + std::to_string(::getpid()) + "_" + std::to_string(n++));
-  const std::string cmd = std::string(TACTUS_EXE) + " " + args + " 2>" + err_path.string();
+  const std::string cmd = env + (env.empty() ? "" : " ") + std::string(TACTUS_EXE) + " " + args + " 2>" + err_path.string();
   RunResult r;
   FILE* p = ::popen(cmd.c_str(), "r");
   if (p == nullptr) return r;
@@ -153,6 +154,57 @@ TEST(Latency, RecoversAnInjectedThreeMillisecondsWithinFiftyMicroseconds) {
 TEST(Latency, InjectedLatencyIsForTheSimulatedDeviceOnly) {
   expect_one_line_error("latency --device falcon --inject-latency 3 --duration 1", "simulated device only");
   expect_one_line_error("latency --sim --inject-latency -1 --duration 1", "inject-latency");
+}
+
+// --vs-cyclictest runs cyclictest beside the loops (a stand-in speaking its format, first on PATH):
+// started with the loops' rate, priority and loop count, stopped with SIGINT when the session ends,
+// its histogram in the table and the JSON; --cyclictest-alone runs it to its own end after the
+// session; a cyclictest that cannot run gives one clear line, and the session's report stands.
+TEST(Latency, VsCyclictestRunsItBesideTheLoopsAndStopsItWhenTheyEnd) {
+  const auto dir = std::filesystem::temp_directory_path() / ("tactus_cli_ct_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string env = std::string("PATH=") + FAKE_CYCLICTEST_DIR + ":$PATH FAKE_CT_DIR=" + dir.string();
+  const auto json = dir / "latency.json";
+  const std::string args = "latency --sim --duration 1 --width 32 --height 32 --vs-cyclictest --json " + json.string();
+  auto read_json = [&] {
+    std::ifstream f(json);
+    return f.good() ? nlohmann::json::parse(f) : nlohmann::json{};
+  };
+  auto read_args = [&] {
+    std::ifstream f(dir / "args");
+    std::string line;
+    std::getline(f, line);
+    return line;
+  };
+
+  RunResult r = run(args, env);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("-l1000 -h10000, beside the loops"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("p99 ratio"), std::string::npos) << r.out;
+  EXPECT_TRUE(std::filesystem::exists(dir / "interrupted")) << "stopped when the session ended";
+  EXPECT_EQ(read_args(), "-q -m -t1 -p80 -i1000 -l1000 -h10000");
+  nlohmann::json j = read_json();
+  EXPECT_EQ(j.value("cyclictest_run", ""), "beside the loops") << j.dump();
+  EXPECT_EQ(j["cyclictest_us"].value("count", 0), 6) << j.dump();
+  EXPECT_NEAR(j["cyclictest_us"].value("max", 0.0), 12345.0, 1.0);
+
+  std::filesystem::remove(dir / "interrupted");
+  r = run(args + " --cyclictest-alone --haptic-hz 500", env + " FAKE_CT_EXIT_AFTER_MS=200");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("alone, after the session"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "interrupted")) << "alone it ends by itself";
+  EXPECT_EQ(read_args(), "-q -m -t1 -p80 -i2000 -l500 -h10000");
+  j = read_json();
+  EXPECT_EQ(j.value("cyclictest_run", ""), "alone after the session") << j.dump();
+
+  r = run(args, env + " FAKE_CT_MODE=fail");
+  EXPECT_EQ(r.status, 0) << "the loops' report stands: " << r.err;
+  EXPECT_NE(r.out.find("cyclictest: cyclictest failed: Unable to change scheduling policy!"), std::string::npos) << r.out;
+  j = read_json();
+  EXPECT_TRUE(j.contains("haptic_period_error_us"));
+  EXPECT_FALSE(j.contains("cyclictest_us"));
+  std::filesystem::remove_all(dir);
 }
 
 // tactus replay as the contract says: offline, deterministic, one row per tick, the columns named.

@@ -1,9 +1,15 @@
 #include "tactus/runtime/periodic_thread.hpp"
 
 #include <gtest/gtest.h>
+#include <pthread.h>
+#include <sched.h>
+#include <unistd.h>
 
+#include <atomic>
+#include <chrono>
 #include <fstream>
 #include <string>
+#include <thread>
 
 #include "tactus/runtime/latency.hpp"
 #include "tactus/runtime/rt_thread.hpp"
@@ -86,6 +92,83 @@ TEST(Environment, NamesThePreemptionModelTheKernelRuns) {
   }
   EXPECT_FALSE(e.clocksource.empty());
   EXPECT_GE(e.cpus, 1);
+}
+
+}  // namespace
+}  // namespace tactus::runtime
+
+// `--cpu N`: the haptic thread is pinned to N and every other thread of the process moves off it,
+// threads started later by a moved thread included; where N is the only CPU left nothing moves
+// and the report says why.
+namespace tactus::runtime {
+namespace {
+
+cpu_set_t mask_of(long tid) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  EXPECT_EQ(sched_getaffinity(static_cast<pid_t>(tid), sizeof(set), &set), 0);
+  return set;
+}
+
+/// A thread that reports its kernel id and waits until released.
+struct Parked {
+  std::atomic<long> tid{0};
+  std::atomic<bool> release{false};
+  std::thread t{[this] {
+    tid.store(static_cast<long>(gettid()));
+    while (!release.load()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }};
+  Parked() {
+    while (tid.load() == 0) std::this_thread::yield();
+  }
+  ~Parked() {
+    release.store(true);
+    t.join();
+  }
+};
+
+TEST(Isolation, EveryOtherThreadMovesOffThePinnedCpu) {
+  cpu_set_t original;
+  ASSERT_EQ(pthread_getaffinity_np(pthread_self(), sizeof(original), &original), 0);
+  if (CPU_COUNT(&original) < 2) GTEST_SKIP() << "needs two CPUs to move threads between";
+  int cpu = 0;
+  while (!CPU_ISSET(cpu, &original)) ++cpu;
+  Parked haptic, other;
+  const Isolation iso = keep_other_threads_off(cpu, haptic.tid.load());
+  EXPECT_TRUE(iso.notes.empty()) << iso.notes;
+  EXPECT_GE(iso.moved, 2) << "this thread and the other one";
+  EXPECT_FALSE(iso.others.empty());
+  EXPECT_EQ(iso.others.find(std::to_string(cpu) + ","), std::string::npos) << iso.others;
+  const cpu_set_t h = mask_of(haptic.tid.load()), o = mask_of(other.tid.load()), me = mask_of(gettid());
+  EXPECT_TRUE(CPU_ISSET(cpu, &h)) << "the kept thread keeps its CPU";
+  EXPECT_FALSE(CPU_ISSET(cpu, &o));
+  EXPECT_FALSE(CPU_ISSET(cpu, &me));
+  EXPECT_EQ(CPU_COUNT(&o), CPU_COUNT(&original) - 1) << "onto all the other CPUs";
+  {
+    Parked later;  // started by a moved thread: inherits its mask
+    const cpu_set_t l = mask_of(later.tid.load());
+    EXPECT_FALSE(CPU_ISSET(cpu, &l));
+  }
+  ASSERT_EQ(pthread_setaffinity_np(pthread_self(), sizeof(original), &original), 0);
+}
+
+TEST(Isolation, NothingMovesWhenThePinnedCpuIsTheOnlyOne) {
+  cpu_set_t original;
+  ASSERT_EQ(pthread_getaffinity_np(pthread_self(), sizeof(original), &original), 0);
+  int cpu = 0;
+  while (!CPU_ISSET(cpu, &original)) ++cpu;
+  cpu_set_t only;
+  CPU_ZERO(&only);
+  CPU_SET(cpu, &only);
+  ASSERT_EQ(pthread_setaffinity_np(pthread_self(), sizeof(only), &only), 0);
+  Parked other;
+  const Isolation iso = keep_other_threads_off(cpu, 0);
+  EXPECT_EQ(iso.moved, 0);
+  EXPECT_TRUE(iso.others.empty());
+  EXPECT_NE(iso.notes.find("no CPU but " + std::to_string(cpu)), std::string::npos) << iso.notes;
+  const cpu_set_t o = mask_of(other.tid.load());
+  EXPECT_TRUE(CPU_ISSET(cpu, &o));
+  ASSERT_EQ(pthread_setaffinity_np(pthread_self(), sizeof(original), &original), 0);
 }
 
 }  // namespace

@@ -49,8 +49,31 @@ struct CyclictestResult {
   std::string error;
 };
 
-/// Runs cyclictest (rt-tests) for `duration_s` at `interval_us` on one thread with SCHED_FIFO
-/// `priority` and parses its histogram.
+/// cyclictest (rt-tests) as a child process: one thread at SCHED_FIFO `priority`, woken every
+/// `interval_us`, its wake-up latency as a histogram in µs up to 10 ms (longer ones counted at
+/// 10 ms). `start` returns at once, so it can run beside our own loops; `finish` waits for it to
+/// end by itself or, with `stop_now`, ends it with SIGINT (after which cyclictest prints what it
+/// measured), and parses the histogram. The child inherits the CPU mask of the calling thread.
+class Cyclictest {
+ public:
+  Cyclictest() = default;
+  Cyclictest(const Cyclictest&) = delete;
+  Cyclictest& operator=(const Cyclictest&) = delete;
+  ~Cyclictest();
+
+  /// `duration_s` 0: until finish(true).
+  void start(double duration_s, int interval_us, int priority);
+  [[nodiscard]] CyclictestResult finish(bool stop_now);
+  [[nodiscard]] bool running() const noexcept { return pid_ > 0; }
+
+ private:
+  int pid_ = -1;
+  int fd_ = -1;
+  double duration_s_ = 0.0;
+  CyclictestResult res_;
+};
+
+/// Runs cyclictest for `duration_s` (alone: start, then finish without stopping it).
 [[nodiscard]] CyclictestResult run_cyclictest(double duration_s, int interval_us, int priority);
 
 /// Chrome/Perfetto trace-event JSON: haptic ticks and frames as complete events.

@@ -22,8 +22,24 @@ struct RealtimeGrant {
   long timer_slack_ns = -1;  // as read back from prctl(PR_GET_TIMERSLACK)
   int pinned_cpu = -1;       // -1 when not pinned
   std::string affinity;      // CPU list the thread may run on, e.g. "0-1"
+  long tid = 0;              // the thread's kernel id (gettid)
   std::string notes;         // what was refused and why, "; "-separated
 };
+
+/// What `keep_other_threads_off` did.
+struct Isolation {
+  int moved = 0;           // threads of this process moved off the CPU
+  std::string others;      // the CPU list they run on now, e.g. "0"; empty when nothing was moved
+  std::string notes;       // what could not be done and why
+};
+
+/// Moves every thread of this process except `keep_tid` off `cpu`, onto the other CPUs the
+/// calling thread may run on, so that a pinned real-time thread shares its CPU only with the
+/// kernel and other processes: on a kernel without full preemption a thread of ours inside a
+/// system call on that CPU (a page fault, a free, a GL driver's worker) would otherwise delay its
+/// wake-up until the call reaches a preemption point. Threads created later inherit the mask of
+/// the thread that creates them. Nothing is moved when no other CPU is left.
+Isolation keep_other_threads_off(int cpu, long keep_tid);
 
 /// Applies `req` to the calling thread and reports what the kernel granted.
 RealtimeGrant apply_realtime(const RealtimeRequest& req);

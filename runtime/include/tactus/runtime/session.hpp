@@ -46,6 +46,10 @@ struct SessionOptions {
   std::int64_t watchdog_ns = 5'000'000;  // a tick running longer than this gets its force zeroed
   bool record_ticks = false;        // keep a per-tick record (for --csv / traces)
   std::function<void(const std::string&)> status_line;  // called ~2×/s with a human status line
+  /// Called on the calling thread once both loops run (before a pinned haptic thread's CPU is
+  /// cleared of the process's other threads): `tactus latency --vs-cyclictest` starts cyclictest
+  /// here, so that it measures the machine under the same load as the loops.
+  std::function<void()> on_loops_started;
   /// In a window, draw the status line over the scene (top-left, also in the final frame.png); the
   /// window title carries it either way. Headless frames never carry it.
   bool hud = true;
@@ -91,6 +95,7 @@ struct FrameRecord {
 
 struct SessionReport {
   RealtimeGrant grant;
+  Isolation isolation;  // with a pinned haptic thread: the process's other threads moved off its CPU
   PeriodicStats haptic;
   double haptic_hz = 0.0;
   double render_hz = 0.0;

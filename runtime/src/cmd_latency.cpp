@@ -101,6 +101,8 @@ int latency_command(const LatencyFlags& lf) {
               env.timer_slack_ns, affinity.c_str(), env.memory_locked ? "yes" : "no");
   std::printf("  kernel %s | preemption %s | clocksource %s | %d CPUs\n", env.kernel.c_str(), env.preemption.c_str(),
               env.clocksource.c_str(), env.cpus);
+  std::printf("  isolated CPUs %s | nohz_full %s\n", env.isolated_cpus.c_str(), env.nohz_full_cpus.c_str());
+  if (!env.pinning_note.empty()) std::printf("  note: %s\n", env.pinning_note.c_str());
   if (!r.grant.notes.empty()) std::printf("  refused: %s\n", r.grant.notes.c_str());
   if (!r.isolation.notes.empty()) std::printf("  %s\n", r.isolation.notes.c_str());
   std::printf("  haptic %.1f Hz (budget 1000), %llu ticks, %llu missed periods, %llu overruns; render %.1f Hz (budget 30-90), %llu frames, %llu dropped\n",
@@ -140,7 +142,9 @@ int latency_command(const LatencyFlags& lf) {
     j["environment"] = {{"scheduling", env.scheduling}, {"timer_slack_ns", env.timer_slack_ns},
                         {"affinity", env.affinity},     {"memory_locked", env.memory_locked},
                         {"kernel", env.kernel},         {"preemption", env.preemption},
-                        {"clocksource", env.clocksource}, {"cpus", env.cpus}};
+                        {"clocksource", env.clocksource}, {"cpus", env.cpus},
+                        {"isolated_cpus", env.isolated_cpus}, {"nohz_full_cpus", env.nohz_full_cpus},
+                        {"pinning_note", env.pinning_note}};
     j["injected_latency_us"] = f.inject_latency_ms * 1000.0;
     if (transport_delay_ns) j["transport_delay_us"] = *transport_delay_ns / 1e3;
     if (age_at_force_ns) j["sample_age_at_force_us"] = *age_at_force_ns / 1e3;

@@ -88,7 +88,52 @@ Environment read_environment(const RealtimeGrant& grant) {
   }
   e.clocksource = read_first_line("/sys/devices/system/clocksource/clocksource0/current_clocksource");
   e.cpus = static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN));
+  const std::string isolated = read_first_line("/sys/devices/system/cpu/isolated");
+  const std::string nohz = read_first_line("/sys/devices/system/cpu/nohz_full");
+  e.isolated_cpus = isolated.empty() ? "none" : isolated;
+  e.nohz_full_cpus = nohz.empty() || nohz == "(null)" ? "none" : nohz;
+  if (grant.pinned_cpu >= 0) {
+    const auto iso = parse_cpu_list(isolated);
+    const bool isolated_cpu = iso && std::find(iso->begin(), iso->end(), grant.pinned_cpu) != iso->end();
+    if (!isolated_cpu) {
+      e.pinning_note = "CPU " + std::to_string(grant.pinned_cpu) +
+                       " is not isolated (no isolcpus=): other processes and kernel work still run there, and a "
+                       "pinned thread cannot move away from them";
+      if (e.preemption.find("none") != std::string::npos || e.preemption.find("voluntary") != std::string::npos)
+        e.pinning_note += "; on this kernel without full preemption an unpinned haptic thread may wake sooner";
+    }
+  }
   return e;
+}
+
+std::optional<std::vector<int>> parse_cpu_list(std::string_view list) {
+  std::vector<int> cpus;
+  while (!list.empty() && (list.back() == '\n' || list.back() == ' ')) list.remove_suffix(1);
+  if (list.empty()) return cpus;
+  auto number = [](std::string_view t, int& out) {
+    if (t.empty() || t.size() > 5) return false;
+    out = 0;
+    for (const char c : t) {
+      if (c < '0' || c > '9') return false;
+      out = out * 10 + (c - '0');
+    }
+    return true;
+  };
+  for (std::size_t start = 0; start <= list.size();) {
+    const std::size_t comma = std::min(list.find(',', start), list.size());
+    const std::string_view item = list.substr(start, comma - start);
+    const std::size_t dash = item.find('-');
+    int lo = 0, hi = 0;
+    if (dash == std::string_view::npos) {
+      if (!number(item, lo)) return std::nullopt;
+      hi = lo;
+    } else if (!number(item.substr(0, dash), lo) || !number(item.substr(dash + 1), hi) || hi < lo) {
+      return std::nullopt;
+    }
+    for (int c = lo; c <= hi; ++c) cpus.push_back(c);
+    start = comma + 1;
+  }
+  return cpus;
 }
 
 std::optional<double> motion_aligned_delay_ns(const std::vector<TickRecord>& ticks, AlignAt at) {

@@ -5,11 +5,13 @@
 #include <sched.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <fstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "tactus/runtime/latency.hpp"
 #include "tactus/runtime/rt_thread.hpp"
@@ -92,6 +94,39 @@ TEST(Environment, NamesThePreemptionModelTheKernelRuns) {
   }
   EXPECT_FALSE(e.clocksource.empty());
   EXPECT_GE(e.cpus, 1);
+  EXPECT_FALSE(e.isolated_cpus.empty()) << "a CPU list or none";
+  EXPECT_TRUE(e.pinning_note.empty()) << "not pinned: nothing to say";
+}
+
+TEST(Environment, KernelCpuListsAreParsedAndBadOnesRefused) {
+  EXPECT_EQ(parse_cpu_list(""), std::vector<int>{});
+  EXPECT_EQ(parse_cpu_list("1"), std::vector<int>{1});
+  EXPECT_EQ(parse_cpu_list("0-3,6\n"), (std::vector<int>{0, 1, 2, 3, 6}));
+  EXPECT_EQ(parse_cpu_list("2,4-5"), (std::vector<int>{2, 4, 5}));
+  EXPECT_FALSE(parse_cpu_list("3-1"));
+  EXPECT_FALSE(parse_cpu_list("1,,2"));
+  EXPECT_FALSE(parse_cpu_list("1,"));
+  EXPECT_FALSE(parse_cpu_list("a"));
+  EXPECT_FALSE(parse_cpu_list("-1"));
+  EXPECT_FALSE(parse_cpu_list("99999999"));
+}
+
+// Pinned to a CPU the kernel does not keep for it, the header says what that costs.
+TEST(Environment, APinnedThreadOnACpuThatIsNotIsolatedIsNamed) {
+  RealtimeGrant pinned;
+  pinned.pinned_cpu = 0;
+  const Environment e = read_environment(pinned);
+  const auto isolated = parse_cpu_list(e.isolated_cpus == "none" ? "" : e.isolated_cpus);
+  ASSERT_TRUE(isolated) << e.isolated_cpus;
+  if (std::find(isolated->begin(), isolated->end(), 0) != isolated->end()) {
+    EXPECT_TRUE(e.pinning_note.empty()) << e.pinning_note;
+  } else {
+    EXPECT_EQ(e.pinning_note.rfind("CPU 0 is not isolated (no isolcpus=)", 0), 0u) << e.pinning_note;
+    const bool preemptible = e.preemption.find("none") == std::string::npos &&
+                             e.preemption.find("voluntary") == std::string::npos;
+    EXPECT_EQ(e.pinning_note.find("unpinned haptic thread may wake sooner") == std::string::npos, preemptible)
+        << e.preemption << " / " << e.pinning_note;
+  }
 }
 
 }  // namespace

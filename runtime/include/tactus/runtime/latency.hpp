@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <optional>
+#include <string_view>
 #include <string>
 #include <vector>
 
@@ -26,7 +27,15 @@ struct Environment {
   std::string preemption;       // PREEMPT_RT, PREEMPT_DYNAMIC (mode), PREEMPT, voluntary, none
   std::string clocksource;      // /sys/devices/system/clocksource/clocksource0/current_clocksource
   int cpus = 0;
+  std::string isolated_cpus;    // /sys/devices/system/cpu/isolated (isolcpus=), "none" when empty
+  std::string nohz_full_cpus;   // /sys/devices/system/cpu/nohz_full, "none" when empty or absent
+  /// With a pinned haptic thread on a CPU the kernel does not keep free of other processes: what
+  /// that means on this kernel (empty otherwise).
+  std::string pinning_note;
 };
+
+/// The CPUs of a kernel CPU list ("0-3,6"); nullopt when it is not one ("" is the empty list).
+[[nodiscard]] std::optional<std::vector<int>> parse_cpu_list(std::string_view list);
 
 [[nodiscard]] Environment read_environment(const RealtimeGrant& grant);
 

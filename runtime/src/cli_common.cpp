@@ -40,7 +40,7 @@ void add_session_flags(CLI::App& sub, SessionFlags& f, double default_duration_s
       ->check(CLI::Range(1.0, 500.0));
   sub.add_option("--spin-us", f.spin_us, "Busy-wait this many µs before each haptic deadline")
       ->check(CLI::Range(0.0, 500.0));
-  sub.add_flag("--no-rt", f.no_rt, "Do not request SCHED_FIFO or mlockall");
+  sub.add_flag("--no-rt", f.no_rt, "Do not request SCHED_FIFO, mlockall or a CPU wake-up latency of 0 µs");
   sub.add_flag("--no-adaptive", f.no_adaptive,
                "Draw every frame at full resolution and LOD detail instead of holding the render rate");
   sub.add_option("--priority", f.priority, "SCHED_FIFO priority")->check(CLI::Range(1, 99));
@@ -67,6 +67,7 @@ Result<runtime::SessionOptions> session_options(const SessionFlags& f) {
   o.spin_ns = static_cast<std::int64_t>(std::llround(f.spin_us * 1000.0));
   o.realtime.fifo = !f.no_rt;
   o.realtime.lock_memory = !f.no_rt;
+  o.realtime.hold_cpu_latency = !f.no_rt;
   o.realtime.priority = f.priority;
   o.realtime.cpu = f.cpu;
   o.display = f.headless ? runtime::DisplayMode::headless

@@ -101,7 +101,8 @@ int latency_command(const LatencyFlags& lf) {
               env.timer_slack_ns, affinity.c_str(), env.memory_locked ? "yes" : "no");
   std::printf("  kernel %s | preemption %s | clocksource %s | %d CPUs\n", env.kernel.c_str(), env.preemption.c_str(),
               env.clocksource.c_str(), env.cpus);
-  std::printf("  isolated CPUs %s | nohz_full %s\n", env.isolated_cpus.c_str(), env.nohz_full_cpus.c_str());
+  std::printf("  isolated CPUs %s | nohz_full %s | cpu_dma_latency %s\n", env.isolated_cpus.c_str(),
+              env.nohz_full_cpus.c_str(), r.cpu_latency.c_str());
   if (!env.pinning_note.empty()) std::printf("  note: %s\n", env.pinning_note.c_str());
   if (!r.grant.notes.empty()) std::printf("  refused: %s\n", r.grant.notes.c_str());
   if (!r.isolation.notes.empty()) std::printf("  %s\n", r.isolation.notes.c_str());

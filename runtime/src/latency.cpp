@@ -13,7 +13,7 @@
 
 #include <algorithm>
 #include <array>
-#include <cctype>
+#include <chrono>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -22,6 +22,7 @@
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 namespace tactus::runtime {
@@ -240,6 +241,7 @@ void parse_cyclictest_histogram(const std::string& out, int buckets, Histogram& 
 }
 
 constexpr int kCyclictestBuckets = 10000;  // -h: µs buckets, 10 ms
+constexpr double kOpenEndedS = 600.0;      // cyclictest's own bound beside an open-ended session
 
 }  // namespace
 
@@ -250,10 +252,12 @@ Cyclictest::~Cyclictest() {
 void Cyclictest::start(double duration_s, int interval_us, int priority) {
   if (pid_ > 0) (void)finish(true);
   res_ = {};
-  duration_s_ = duration_s;
-  const long loops = duration_s > 0 ? std::max(1L, std::lround(duration_s * 1e6 / interval_us)) : 0;
-  // -q quiet (the histogram at the end), -m mlockall, -t1 one thread, -h histogram in µs buckets;
-  // -l 0 runs until signalled.
+  duration_s_ = duration_s > 0 ? duration_s : kOpenEndedS;
+  // An open-ended session stops it; should this process die first, it still ends by itself after
+  // kOpenEndedS (the open-ended session's trace holds as long).
+  const double run_s = duration_s > 0 ? duration_s : kOpenEndedS;
+  const long loops = std::max(1L, std::lround(run_s * 1e6 / interval_us));
+  // -q quiet (the histogram at the end), -m mlockall, -t1 one thread, -h histogram in µs buckets.
   std::vector<std::string> args = {"cyclictest", "-q", "-m", "-t1", "-p" + std::to_string(priority),
                                    "-i" + std::to_string(interval_us), "-l" + std::to_string(loops),
                                    "-h" + std::to_string(kCyclictestBuckets)};
@@ -315,7 +319,8 @@ CyclictestResult Cyclictest::finish(bool stop_now) {
     if (pr <= 0) continue;
     const ssize_t n = read(fd_, buf.data(), buf.size());
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {  // EOF: cyclictest closed its output (it is exiting)
+    if (n < 0) break;  // a read error
+    if (n == 0) {      // EOF: cyclictest closed its output (it is exiting)
       eof = true;
       break;
     }
@@ -324,14 +329,36 @@ CyclictestResult Cyclictest::finish(bool stop_now) {
   close(fd_);
   fd_ = -1;
   int status = 0;
-  if (!eof && !killed) kill(pid_, SIGKILL);  // a read error: do not leave it running
-  while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+  if (!eof && !killed) {  // a read error: do not leave it running
+    kill(pid_, SIGKILL);
+    killed = true;
+  }
+  // Reaped within 3 s of closing its output, else killed and given 3 s more (bounded either way).
+  std::int64_t reap_by = MonotonicClock::instance().now_ns() + 3'000'000'000;
+  for (;;) {
+    const pid_t w = waitpid(pid_, &status, WNOHANG);
+    if (w == pid_ || (w < 0 && errno != EINTR)) break;
+    if (const std::int64_t now = MonotonicClock::instance().now_ns(); now >= reap_by) {
+      if (killed) break;
+      kill(pid_, SIGKILL);
+      killed = true;
+      reap_by = now + 3'000'000'000;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   pid_ = -1;
   parse_cyclictest_histogram(out, kCyclictestBuckets, res_.latency_ns);
   if (res_.latency_ns.count() == 0) {
-    std::string said = out.substr(0, 200);
-    while (!said.empty() && std::isspace(static_cast<unsigned char>(said.back()))) said.pop_back();
+    // What it said, on one line.
+    std::string said;
+    for (const char c : out.substr(0, 200)) {
+      if (c != '\n' && c != '\r') {
+        said += c;
+      } else if (!said.empty() && said.back() != ' ') {
+        said += "; ";
+      }
+    }
+    while (!said.empty() && (said.back() == ' ' || said.back() == ';')) said.pop_back();
     const bool failed = !WIFEXITED(status) || WEXITSTATUS(status) != 0;
     if (killed) {
       res_.error = "cyclictest did not end on SIGINT and was killed";

@@ -24,6 +24,7 @@ nlohmann::json session_json(const SessionReport& r) {
                    {"timer_slack_ns", r.grant.timer_slack_ns},
                    {"pinned_cpu", r.grant.pinned_cpu},
                    {"affinity", r.grant.affinity},
+                   {"cpu_dma_latency", r.cpu_latency},
                    {"other_threads_moved", r.isolation.moved},
                    {"other_threads_affinity", r.isolation.others},
                    {"notes", r.grant.notes + (r.grant.notes.empty() || r.isolation.notes.empty() ? "" : "; ") +

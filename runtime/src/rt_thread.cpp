@@ -6,9 +6,11 @@
 #include <sys/prctl.h>
 
 #include <dirent.h>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <set>
@@ -120,39 +122,82 @@ RealtimeGrant apply_realtime(const RealtimeRequest& req) {
   return g;
 }
 
+CpuLatencyHold::CpuLatencyHold(int max_us) {
+  const int fd = open("/dev/cpu_dma_latency", O_WRONLY | O_CLOEXEC);
+  if (fd < 0) {
+    state_ = std::string("not held: /dev/cpu_dma_latency: ") + std::strerror(errno);
+    return;
+  }
+  const std::int32_t v = max_us;  // the kernel takes a binary 32-bit value
+  if (write(fd, &v, sizeof(v)) != static_cast<ssize_t>(sizeof(v))) {
+    state_ = std::string("not held: writing /dev/cpu_dma_latency: ") + std::strerror(errno);
+    close(fd);
+    return;
+  }
+  fd_ = fd;
+  state_ = std::to_string(max_us) + " µs, held for the session";
+}
+
+CpuLatencyHold::~CpuLatencyHold() {
+  if (fd_ >= 0) close(fd_);  // closing withdraws the request
+}
+
 Isolation keep_other_threads_off(int cpu, long keep_tid) {
   Isolation iso;
-  cpu_set_t rest;
-  CPU_ZERO(&rest);
-  if (cpu < 0 || cpu >= CPU_SETSIZE || pthread_getaffinity_np(pthread_self(), sizeof(rest), &rest) != 0) {
-    iso.notes = "other threads not moved: cannot read this thread's CPU mask";
+  if (cpu < 0 || cpu >= CPU_SETSIZE) {
+    iso.notes = "other threads not moved: no CPU " + std::to_string(cpu);
     return iso;
   }
-  CPU_CLR(cpu, &rest);
-  if (CPU_COUNT(&rest) == 0) {
-    iso.notes = "other threads not moved: no CPU but " + std::to_string(cpu) + " to move them to";
-    return iso;
-  }
+  cpu_set_t union_after;
+  CPU_ZERO(&union_after);
+  int stayed = 0;
   // A thread that has not been moved yet may start another one while the list is read: passes
   // repeat until one finds no thread it has not seen (bounded; a thread created after that
   // inherits the mask of a moved creator).
   std::set<long> seen{keep_tid};
-  for (int pass = 0; pass < 4; ++pass) {
-    bool any_new = false;
+  bool settled = false;
+  for (int pass = 0; pass < 4 && !settled; ++pass) {
+    settled = true;
     for (const long tid : thread_ids()) {
       if (!seen.insert(tid).second) continue;
-      any_new = true;
-      if (sched_setaffinity(static_cast<pid_t>(tid), sizeof(rest), &rest) == 0) {
+      settled = false;
+      cpu_set_t before;
+      CPU_ZERO(&before);
+      if (sched_getaffinity(static_cast<pid_t>(tid), sizeof(before), &before) != 0) continue;  // ended
+      if (!CPU_ISSET(cpu, &before)) continue;
+      cpu_set_t after = before;
+      CPU_CLR(cpu, &after);
+      if (CPU_COUNT(&after) == 0) {
+        ++stayed;
+        continue;
+      }
+      if (sched_setaffinity(static_cast<pid_t>(tid), sizeof(after), &after) == 0) {
         ++iso.moved;
+        iso.saved.emplace_back(tid, before);
+        CPU_OR(&union_after, &union_after, &after);
       } else if (errno != ESRCH) {  // ESRCH: the thread ended meanwhile
         if (!iso.notes.empty()) iso.notes += "; ";
         iso.notes += "thread " + std::to_string(tid) + " not moved: " + std::strerror(errno);
       }
     }
-    if (!any_new) break;
   }
-  if (iso.moved > 0) iso.others = cpu_list(rest);
+  auto note = [&](const std::string& n) {
+    if (!iso.notes.empty()) iso.notes += "; ";
+    iso.notes += n;
+  };
+  if (stayed > 0)
+    note(std::to_string(stayed) + " other thread(s) not moved: no CPU but " + std::to_string(cpu) + " to move them to");
+  if (!settled) note("threads were still being started; some may share CPU " + std::to_string(cpu));
+  if (iso.moved > 0) iso.others = cpu_list(union_after);
   return iso;
+}
+
+void restore_other_threads(const Isolation& iso) {
+  // Only threads still in this process: a thread id that ended may belong to another one by now.
+  const std::set<long> alive = thread_ids();
+  for (const auto& [tid, mask] : iso.saved) {
+    if (alive.count(tid) != 0) (void)sched_setaffinity(static_cast<pid_t>(tid), sizeof(mask), &mask);
+  }
 }
 
 }  // namespace tactus::runtime

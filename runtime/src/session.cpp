@@ -2,9 +2,6 @@
 
 #include "tactus/runtime/haptic_pipeline.hpp"
 
-#include <pthread.h>
-#include <sched.h>
-
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -415,17 +412,18 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
   pc.period_ns = static_cast<std::int64_t>(std::llround(1e9 / opt.haptic_hz));
   pc.spin_ns = opt.spin_ns;
   pc.realtime = opt.realtime;
+  // Real-time runs keep the CPUs out of deep idle states for the session (both loops wake from
+  // sleep every period; a deep C-state's exit would add to every wake-up).
+  std::optional<CpuLatencyHold> cpu_latency;
+  if (opt.realtime.hold_cpu_latency) cpu_latency.emplace(0);
+  report.cpu_latency = cpu_latency ? cpu_latency->state() : "not requested";
   PeriodicThread haptic_thread(clock, pc);
   if (devices.on_start) devices.on_start();
   haptic_thread.start([&hs](std::int64_t now, std::uint64_t i) { hs.tick(now, i); });
   // A pinned haptic thread gets its CPU to itself within the process: every other thread (this
   // one, the render loop and the GL driver's workers it started, device I/O threads) moves to the
-  // other CPUs. This thread's own mask is put back when the session ends.
+  // other CPUs. Those still running get their masks back when the session ends.
   if (opt.on_loops_started) opt.on_loops_started();
-  cpu_set_t caller_mask;
-  CPU_ZERO(&caller_mask);
-  const bool restore_mask =
-      haptic_thread.grant().pinned_cpu >= 0 && pthread_getaffinity_np(pthread_self(), sizeof(caller_mask), &caller_mask) == 0;
   if (haptic_thread.grant().pinned_cpu >= 0)
     report.isolation = keep_other_threads_off(haptic_thread.grant().pinned_cpu, haptic_thread.grant().tid);
 
@@ -454,7 +452,7 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
   if (devices.force->state() == DeviceState::ok) devices.force->write_force(Vec3{});
   shared.stop.store(true, std::memory_order_release);
   render_thread.join();
-  if (restore_mask) pthread_setaffinity_np(pthread_self(), sizeof(caller_mask), &caller_mask);
+  restore_other_threads(report.isolation);
 
   report.grant = haptic_thread.grant();
   report.haptic = haptic_thread.stats();

@@ -200,7 +200,7 @@ TEST(Latency, VsCyclictestRunsItBesideTheLoopsAndStopsItWhenTheyEnd) {
 
   r = run(args, env + " FAKE_CT_MODE=fail");
   EXPECT_EQ(r.status, 0) << "the loops' report stands: " << r.err;
-  EXPECT_NE(r.out.find("cyclictest: cyclictest failed: Unable to change scheduling policy!"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("cyclictest: cyclictest failed: Unable to change scheduling policy!; either run as root or join realtime group\n"), std::string::npos) << r.out;
   j = read_json();
   EXPECT_TRUE(j.contains("haptic_period_error_us"));
   EXPECT_FALSE(j.contains("cyclictest_us"));

@@ -43,6 +43,12 @@ class FakeCyclictest : public ::testing::Test {
     return line;
   }
   [[nodiscard]] bool interrupted() const { return std::filesystem::exists(dir_ / "interrupted"); }
+  /// Waits (up to 10 s) until the stand-in can take SIGINT.
+  void wait_until_ready() const {
+    for (int i = 0; i < 5000 && !std::filesystem::exists(dir_ / "ready"); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    ASSERT_TRUE(std::filesystem::exists(dir_ / "ready"));
+  }
 
   std::filesystem::path dir_;
   std::string old_path_;
@@ -52,17 +58,17 @@ double seconds_since(std::int64_t t0) { return static_cast<double>(MonotonicCloc
 
 TEST_F(FakeCyclictest, BesideTheLoopsItRunsUntilStoppedAndItsHistogramIsRead) {
   Cyclictest ct;
-  ct.start(0.0, 1000, 80);  // duration 0: until stopped
+  ct.start(0.0, 1000, 80);  // duration 0: until stopped (its own bound: 600 s)
   ASSERT_TRUE(ct.running());
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  wait_until_ready();
   const std::int64_t t0 = MonotonicClock::instance().now_ns();
   const CyclictestResult r = ct.finish(true);
   EXPECT_LT(seconds_since(t0), 1.0) << "SIGINT ends it at once";
   EXPECT_FALSE(ct.running());
   ASSERT_TRUE(r.error.empty()) << r.error;
   EXPECT_TRUE(interrupted());
-  EXPECT_EQ(args(), "-q -m -t1 -p80 -i1000 -l0 -h10000");
-  EXPECT_EQ(r.command, "cyclictest -q -m -t1 -p80 -i1000 -l0 -h10000");
+  EXPECT_EQ(args(), "-q -m -t1 -p80 -i1000 -l600000 -h10000");
+  EXPECT_EQ(r.command, "cyclictest -q -m -t1 -p80 -i1000 -l600000 -h10000");
   // 3 × 40 µs, 1 × 55 µs and two past the 10 ms histogram, the longest 12.345 ms.
   EXPECT_EQ(r.latency_ns.count(), 6u);
   EXPECT_NEAR(static_cast<double>(r.latency_ns.quantile(0.5)), 40e3, 2e3);
@@ -88,14 +94,14 @@ TEST_F(FakeCyclictest, MissingOrRefusedGivesOneClearError) {
   ::setenv("PATH", (std::string(FAKE_CYCLICTEST_DIR) + ":" + old_path_).c_str(), 1);
   ::setenv("FAKE_CT_MODE", "fail", 1);
   const CyclictestResult refused = run_cyclictest(0.1, 1000, 80);
-  EXPECT_EQ(refused.error, "cyclictest failed: Unable to change scheduling policy!") << refused.error;
+  EXPECT_EQ(refused.error, "cyclictest failed: Unable to change scheduling policy!; either run as root or join realtime group") << refused.error;
 }
 
 TEST_F(FakeCyclictest, OneThatIgnoresSigintIsKilledWithinSeconds) {
   ::setenv("FAKE_CT_MODE", "deaf", 1);
   Cyclictest ct;
   ct.start(0.0, 1000, 80);
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  wait_until_ready();
   const std::int64_t t0 = MonotonicClock::instance().now_ns();
   const CyclictestResult r = ct.finish(true);
   const double took = seconds_since(t0);

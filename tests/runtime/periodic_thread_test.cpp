@@ -94,7 +94,7 @@ TEST(Environment, NamesThePreemptionModelTheKernelRuns) {
   }
   EXPECT_FALSE(e.clocksource.empty());
   EXPECT_GE(e.cpus, 1);
-  EXPECT_FALSE(e.isolated_cpus.empty()) << "a CPU list or none";
+  EXPECT_TRUE(e.isolated_cpus == "none" || parse_cpu_list(e.isolated_cpus)) << e.isolated_cpus;
   EXPECT_TRUE(e.pinning_note.empty()) << "not pinned: nothing to say";
 }
 
@@ -162,28 +162,49 @@ struct Parked {
   }
 };
 
-TEST(Isolation, EveryOtherThreadMovesOffThePinnedCpu) {
+TEST(Isolation, EveryOtherThreadMovesOffThePinnedCpuAndGetsItsMaskBack) {
   cpu_set_t original;
   ASSERT_EQ(pthread_getaffinity_np(pthread_self(), sizeof(original), &original), 0);
   if (CPU_COUNT(&original) < 2) GTEST_SKIP() << "needs two CPUs to move threads between";
   int cpu = 0;
   while (!CPU_ISSET(cpu, &original)) ++cpu;
-  Parked haptic, other;
+  int second = cpu + 1;
+  while (!CPU_ISSET(second, &original)) ++second;
+  Parked haptic, other, elsewhere, only_there;
+  cpu_set_t one;
+  CPU_ZERO(&one);
+  CPU_SET(second, &one);
+  ASSERT_EQ(sched_setaffinity(static_cast<pid_t>(elsewhere.tid.load()), sizeof(one), &one), 0);
+  CPU_ZERO(&one);
+  CPU_SET(cpu, &one);
+  ASSERT_EQ(sched_setaffinity(static_cast<pid_t>(only_there.tid.load()), sizeof(one), &one), 0);
+
   const Isolation iso = keep_other_threads_off(cpu, haptic.tid.load());
-  EXPECT_TRUE(iso.notes.empty()) << iso.notes;
-  EXPECT_GE(iso.moved, 2) << "this thread and the other one";
-  EXPECT_FALSE(iso.others.empty());
-  EXPECT_EQ(iso.others.find(std::to_string(cpu) + ","), std::string::npos) << iso.others;
-  const cpu_set_t h = mask_of(haptic.tid.load()), o = mask_of(other.tid.load()), me = mask_of(gettid());
+  EXPECT_EQ(iso.moved, 2) << "this thread and `other`: " << iso.notes;
+  const auto others = parse_cpu_list(iso.others);
+  ASSERT_TRUE(others && !others->empty()) << iso.others;
+  EXPECT_EQ(std::count(others->begin(), others->end(), cpu), 0) << iso.others;
+  EXPECT_NE(iso.notes.find("1 other thread(s) not moved: no CPU but " + std::to_string(cpu)), std::string::npos)
+      << iso.notes;
+  cpu_set_t h = mask_of(haptic.tid.load()), o = mask_of(other.tid.load()), me = mask_of(gettid());
   EXPECT_TRUE(CPU_ISSET(cpu, &h)) << "the kept thread keeps its CPU";
   EXPECT_FALSE(CPU_ISSET(cpu, &o));
   EXPECT_FALSE(CPU_ISSET(cpu, &me));
   EXPECT_EQ(CPU_COUNT(&o), CPU_COUNT(&original) - 1) << "onto all the other CPUs";
+  const cpu_set_t e = mask_of(elsewhere.tid.load()), t = mask_of(only_there.tid.load());
+  EXPECT_EQ(CPU_COUNT(&e), 1) << "a thread's own mask is not widened";
+  EXPECT_TRUE(CPU_ISSET(second, &e));
+  EXPECT_EQ(CPU_COUNT(&t), 1) << "a thread with no other CPU stays";
   {
     Parked later;  // started by a moved thread: inherits its mask
     const cpu_set_t l = mask_of(later.tid.load());
     EXPECT_FALSE(CPU_ISSET(cpu, &l));
   }
+  restore_other_threads(iso);
+  o = mask_of(other.tid.load());
+  me = mask_of(gettid());
+  EXPECT_TRUE(CPU_EQUAL(&o, &original));
+  EXPECT_TRUE(CPU_EQUAL(&me, &original));
   ASSERT_EQ(pthread_setaffinity_np(pthread_self(), sizeof(original), &original), 0);
 }
 

@@ -3,6 +3,11 @@
 #include "tactus/runtime/session.hpp"
 
 #include <gtest/gtest.h>
+#include <pthread.h>
+#include <sched.h>
+
+#include <atomic>
+#include <string>
 
 #include "tactus/runtime/devices.hpp"
 #include "tactus/runtime/latency.hpp"
@@ -110,6 +115,52 @@ TEST(Session, StopFlagEndsAnOpenEndedSession) {
   ASSERT_TRUE(r.ok());
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(15)) << "the stop flag ended the run";
   EXPECT_GT(r->haptic.ticks, 100u);
+}
+
+// --cpu N: once both loops run the session calls on_loops_started once, moves the process's other
+// threads off N while it runs (this thread included, as its status calls see) and gives them their
+// masks back at the end; the CPU wake-up latency request is made for the session.
+TEST(Session, APinnedHapticThreadHasItsCpuToItselfAndTheMasksComeBack) {
+  cpu_set_t before;
+  ASSERT_EQ(pthread_getaffinity_np(pthread_self(), sizeof(before), &before), 0);
+  if (CPU_COUNT(&before) < 2) GTEST_SKIP() << "needs two CPUs";
+  int cpu = CPU_SETSIZE - 1;
+  while (!CPU_ISSET(cpu, &before)) --cpu;
+  Clock& clock = MonotonicClock::instance();
+  auto dev = open_devices(DeviceChoice{}, clock);
+  ASSERT_TRUE(dev.ok());
+  const SessionDevices sd = dev->session_devices();
+  SessionOptions opt;
+  opt.duration_s = 1.2;
+  opt.display = DisplayMode::headless;
+  opt.width = 32;
+  opt.height = 32;
+  opt.realtime.lock_memory = false;
+  opt.realtime.cpu = cpu;
+  int started = 0, status_calls = 0, status_on_cpu = 0;
+  opt.on_loops_started = [&] { ++started; };
+  opt.status_line = [&](const std::string&) {
+    cpu_set_t now;
+    CPU_ZERO(&now);
+    pthread_getaffinity_np(pthread_self(), sizeof(now), &now);
+    ++status_calls;
+    status_on_cpu += CPU_ISSET(cpu, &now) ? 1 : 0;
+  };
+  std::atomic<bool> stop{false};
+  auto r = run_session(demo_scene(), sd, opt, clock, stop);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(started, 1);
+  EXPECT_EQ(r->grant.pinned_cpu, cpu) << r->grant.notes;
+  EXPECT_EQ(r->grant.affinity, std::to_string(cpu));
+  EXPECT_GE(r->isolation.moved, 2) << "this thread and the render loop at least: " << r->isolation.notes;
+  EXPECT_GE(status_calls, 1);
+  EXPECT_EQ(status_on_cpu, 0) << "the supervisor ran off the haptic CPU";
+  cpu_set_t after;
+  ASSERT_EQ(pthread_getaffinity_np(pthread_self(), sizeof(after), &after), 0);
+  EXPECT_TRUE(CPU_EQUAL(&before, &after)) << "this thread's mask is back";
+  EXPECT_TRUE(r->cpu_latency == "0 µs, held for the session" || r->cpu_latency.rfind("not held: ", 0) == 0)
+      << r->cpu_latency;
+  EXPECT_GT(r->haptic.ticks, 500u);
 }
 
 }  // namespace

@@ -96,6 +96,7 @@ struct FrameRecord {
 struct SessionReport {
   RealtimeGrant grant;
   Isolation isolation;  // with a pinned haptic thread: the process's other threads moved off its CPU
+  std::string cpu_latency = "not requested";  // the /dev/cpu_dma_latency request (CpuLatencyHold::state)
   PeriodicStats haptic;
   double haptic_hz = 0.0;
   double render_hz = 0.0;

@@ -164,7 +164,8 @@ int latency_command(const LatencyFlags& lf) {
     if (auto st = runtime::write_trace_events(lf.trace_events, r); !st) return fail(st.error().message);
   }
   if (!lf.svg.empty()) {
-    if (auto st = runtime::write_histogram_svg(lf.svg, r); !st) return fail(st.error().message);
+    const Histogram* ct_h = ct && ct->error.empty() ? &ct->latency_ns : nullptr;
+    if (auto st = runtime::write_histogram_svg(lf.svg, r, ct_h); !st) return fail(st.error().message);
   }
   if (!r.render_error.empty()) return fail("render: " + r.render_error);
   return 0;
@@ -178,7 +179,7 @@ void add_latency_command(CLI::App& app, int& exit_code) {
   add_session_flags(*sub, flags->session, 5.0);
   sub->add_option("--csv", flags->csv, "Per-tick samples as CSV");
   sub->add_option("--trace-events", flags->trace_events, "Timeline as trace-event JSON (Perfetto, chrome://tracing)");
-  sub->add_option("--svg", flags->svg, "Histogram of period error and tick compute time as SVG");
+  sub->add_option("--svg", flags->svg, "Histograms as SVG: period error (with cyclictest's), tick compute, input to force, motion to photon, frame time");
   sub->add_option("--stall-render", flags->stall_render_ms, "Fault: stall the render loop once for MS milliseconds, mid-run")
       ->check(CLI::Range(0.0, 10000.0));
   sub->add_flag("--vs-cyclictest", flags->vs_cyclictest,

@@ -379,71 +379,139 @@ CyclictestResult run_cyclictest(double duration_s, int interval_us, int priority
 
 Status write_trace_events(const std::filesystem::path& path, const SessionReport& r) {
   return write_file_atomically(path, [&](std::FILE* f) {
-  const std::int64_t t0 = !r.ticks.empty() ? r.ticks.front().t_wake_ns
-                                           : (!r.frames_log.empty() ? r.frames_log.front().t_start_ns : 0);
+  // Time zero: the first event of either loop (the render loop starts before the haptic one).
+  std::int64_t t0 = INT64_MAX;
+  if (!r.ticks.empty()) t0 = r.ticks.front().t_wake_ns;
+  if (!r.frames_log.empty()) t0 = std::min(t0, r.frames_log.front().t_start_ns);
+  if (t0 == INT64_MAX) t0 = 0;
   std::fputs("{\"displayTimeUnit\":\"ns\",\"traceEvents\":[\n", f);
   std::fprintf(f, "{\"name\":\"thread_name\",\"ph\":\"M\",\"pid\":1,\"tid\":1,\"args\":{\"name\":\"haptic 1 kHz\"}},\n");
   std::fprintf(f, "{\"name\":\"thread_name\",\"ph\":\"M\",\"pid\":1,\"tid\":2,\"args\":{\"name\":\"render\"}}");
   for (const auto& t : r.ticks) {
-    std::fprintf(f, ",\n{\"name\":\"tick\",\"ph\":\"X\",\"pid\":1,\"tid\":1,\"ts\":%.3f,\"dur\":%.3f,\"args\":{\"contacts\":%u,\"force_n\":%.4f}}",
+    std::fprintf(f, ",\n{\"name\":\"tick\",\"ph\":\"X\",\"pid\":1,\"tid\":1,\"ts\":%.3f,\"dur\":%.3f,\"args\":{\"contacts\":%u,\"force_n\":%.4f,\"late_us\":%.3f}}",
                  static_cast<double>(t.t_wake_ns - t0) / 1e3, static_cast<double>(t.t_force_ns - t.t_wake_ns) / 1e3,
-                 t.contacts, norm(t.force_n));
+                 t.contacts, norm(t.force_n),
+                 t.t_deadline_ns > 0 ? static_cast<double>(t.t_wake_ns - t.t_deadline_ns) / 1e3 : 0.0);
   }
   for (const auto& fr : r.frames_log) {
-    std::fprintf(f, ",\n{\"name\":\"frame\",\"ph\":\"X\",\"pid\":1,\"tid\":2,\"ts\":%.3f,\"dur\":%.3f,\"args\":{\"snapshot\":%llu,\"motion_to_photon_us\":%.1f}}",
+    std::fprintf(f, ",\n{\"name\":\"frame\",\"ph\":\"X\",\"pid\":1,\"tid\":2,\"ts\":%.3f,\"dur\":%.3f,\"args\":{\"snapshot\":%llu",
                  static_cast<double>(fr.t_start_ns - t0) / 1e3, static_cast<double>(fr.t_presented_ns - fr.t_start_ns) / 1e3,
-                 static_cast<unsigned long long>(fr.snapshot_seq),
-                 static_cast<double>(fr.t_presented_ns - fr.t_sample_ns) / 1e3);
+                 static_cast<unsigned long long>(fr.snapshot_seq));
+    // A frame drawn before the first snapshot shows no sample: no motion-to-photon.
+    if (fr.snapshot_seq > 0)
+      std::fprintf(f, ",\"motion_to_photon_us\":%.1f", static_cast<double>(fr.t_presented_ns - fr.t_sample_ns) / 1e3);
+    std::fputs("}}", f);
   }
   std::fputs("\n]}\n", f);
   });
 }
 
-Status write_histogram_svg(const std::filesystem::path& path, const SessionReport& r) {
-  // Two panels, 1 µs bins up to the p99.9 (at least 50 µs), counts on a log scale.
+Status write_histogram_svg(const std::filesystem::path& path, const SessionReport& r, const Histogram* cyclictest) {
+  // One panel per measured distribution: 100 bins from 0 to the p99.9 (rounded up; what lies past
+  // it is counted in the last bin), counts on a log scale, p50 and p99 marked, the budget where it
+  // falls inside, and cyclictest's wake-up latency drawn over our period error when it ran.
   struct Panel {
     const char* title;
     const Histogram* h;
+    double unit_ns;
+    const char* unit;
+    double budget;  // in the panel's unit; 0: none drawn
+    const char* budget_label;
+    const Histogram* overlay;
+    const char* overlay_label;
   };
-  const Panel panels[] = {{"haptic period error (µs)", &r.haptic.period_error_ns},
-                          {"haptic tick compute (µs)", &r.haptic.tick_compute_ns}};
+  const double frame_ms = r.render_hz > 0 ? 1e3 / r.render_hz : 0.0;
+  const Panel all[] = {
+      {"haptic period error", &r.haptic.period_error_ns, 1e3, "µs", 0.0, "", cyclictest, "cyclictest wake-up"},
+      {"haptic tick compute", &r.haptic.tick_compute_ns, 1e3, "µs", 0.0, "", nullptr, ""},
+      {"input to force", &r.input_to_force_ns, 1e3, "µs", 1200.0, "budget 1.2 ms", nullptr, ""},
+      {"motion to photon", &r.motion_to_photon_ns, 1e6, "ms", 1.5 * frame_ms, "budget 1.5 frames", nullptr, ""},
+      {"frame time", &r.frame_time_ns, 1e6, "ms", frame_ms, "one frame", nullptr, ""},
+  };
+  std::vector<const Panel*> panels;
+  for (const Panel& p : all)
+    if (p.h->count() > 0) panels.push_back(&p);
+  constexpr int W = 720, H = 240, bins = 100;
+  constexpr double left = 60.0, plot_w = W - 80.0, plot_h = H - 80.0;
   std::ostringstream svg;
-  const int W = 720, H = 260;
-  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << 2 * H
+  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H * std::max<std::size_t>(1, panels.size())
       << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  for (int p = 0; p < 2; ++p) {
-    const Histogram& h = *panels[p].h;
-    const int y0 = p * H;
-    const double top_us = std::max(50.0, std::ceil(h.quantile(0.999) / 1000.0));
-    const int bins = 100;
+  if (panels.empty()) svg << "<text x=\"20\" y=\"40\">nothing was measured</text>\n";
+  auto binned = [&](const Histogram& h, double unit_ns, double top) {
     std::vector<std::uint64_t> counts(bins, 0);
     for (int b = 0; b < Histogram::kBuckets; ++b) {
       const std::uint64_t c = h.bucket_count(b);
       if (c == 0) continue;
-      const double us = static_cast<double>(Histogram::bucket_upper(b)) / 1000.0;
-      const int bin = std::min(bins - 1, static_cast<int>(us / top_us * bins));
+      const double v = std::min(static_cast<double>(Histogram::bucket_upper(b)), static_cast<double>(h.max())) / unit_ns;
+      const int bin = std::clamp(static_cast<int>(v / top * bins), 0, bins - 1);
       counts[static_cast<std::size_t>(bin)] += c;
     }
-    const double maxc = static_cast<double>(*std::max_element(counts.begin(), counts.end()));
-    const double plot_w = W - 80.0, plot_h = H - 70.0;
-    svg << "<text x=\"60\" y=\"" << y0 + 20 << "\">" << panels[p].title << ": p50 " << h.quantile(0.5) / 1000.0
-        << ", p99 " << h.quantile(0.99) / 1000.0 << ", max " << static_cast<double>(h.max()) / 1000.0
+    return counts;
+  };
+  for (std::size_t pi = 0; pi < panels.size(); ++pi) {
+    const Panel& p = *panels[pi];
+    const Histogram& h = *p.h;
+    const bool overlay = p.overlay != nullptr && p.overlay->count() > 0;
+    const double y0 = static_cast<double>(pi) * H, base = y0 + 36 + plot_h;
+    double top = h.quantile(0.999) / p.unit_ns;
+    if (overlay) top = std::max(top, p.overlay->quantile(0.999) / p.unit_ns);
+    if (p.budget > 0 && p.budget < 4 * top) top = std::max(top, p.budget * 1.05);  // show the budget
+    // Round up to 1, 2 or 5 × 10^k.
+    const double mag = std::pow(10.0, std::floor(std::log10(std::max(top, 1e-3))));
+    top = top <= mag ? mag : top <= 2 * mag ? 2 * mag : top <= 5 * mag ? 5 * mag : 10 * mag;
+    const auto counts = binned(h, p.unit_ns, top);
+    const auto over = overlay ? binned(*p.overlay, p.unit_ns, top) : std::vector<std::uint64_t>{};
+    double maxc = static_cast<double>(*std::max_element(counts.begin(), counts.end()));
+    if (overlay) maxc = std::max(maxc, static_cast<double>(*std::max_element(over.begin(), over.end())));
+    auto bar_h = [&](std::uint64_t c) {
+      return c == 0 ? 0.0 : plot_h * std::log10(1.0 + static_cast<double>(c)) / std::log10(1.0 + std::max(1.0, maxc));
+    };
+    auto x_of = [&](double v) { return left + plot_w * std::min(v, top) / top; };
+    const int digits = p.unit_ns >= 1e6 ? 2 : 1;
+    auto num = [&](double v) {
+      std::array<char, 32> b{};
+      std::snprintf(b.data(), b.size(), "%.*f", digits, v);
+      return std::string(b.data());
+    };
+    svg << "<text x=\"" << left << "\" y=\"" << y0 + 18 << "\">" << p.title << " (" << p.unit << "): p50 "
+        << num(h.quantile(0.5) / p.unit_ns) << ", p99 " << num(h.quantile(0.99) / p.unit_ns) << ", p99.9 "
+        << num(h.quantile(0.999) / p.unit_ns) << ", max " << num(static_cast<double>(h.max()) / p.unit_ns)
         << " (n=" << h.count() << ")</text>\n";
     for (int i = 0; i < bins; ++i) {
-      if (counts[static_cast<std::size_t>(i)] == 0) continue;
-      const double hgt = maxc > 1 ? plot_h * std::log10(1.0 + static_cast<double>(counts[static_cast<std::size_t>(i)])) /
-                                        std::log10(1.0 + maxc)
-                                  : plot_h;
-      svg << "<rect x=\"" << 60 + plot_w * i / bins << "\" y=\"" << y0 + 30 + plot_h - hgt << "\" width=\""
-          << plot_w / bins - 1 << "\" height=\"" << hgt << "\" fill=\"#3a6ea5\"/>\n";
+      const double hgt = bar_h(counts[static_cast<std::size_t>(i)]);
+      if (hgt <= 0) continue;
+      svg << "<rect x=\"" << left + plot_w * i / bins << "\" y=\"" << base - hgt << "\" width=\"" << plot_w / bins - 1
+          << "\" height=\"" << hgt << "\" fill=\"#3a6ea5\"/>\n";
     }
-    svg << "<line x1=\"60\" y1=\"" << y0 + 30 + plot_h << "\" x2=\"" << 60 + plot_w << "\" y2=\"" << y0 + 30 + plot_h
+    if (overlay) {
+      svg << "<polyline fill=\"none\" stroke=\"#e07b00\" stroke-width=\"1.5\" points=\"";
+      for (int i = 0; i < bins; ++i) {
+        const double y = base - bar_h(over[static_cast<std::size_t>(i)]);
+        svg << left + plot_w * i / bins << "," << y << " " << left + plot_w * (i + 1) / bins << "," << y << " ";
+      }
+      const Percentiles c = p.overlay->summary(p.unit_ns);
+      svg << "\"/>\n<text x=\"" << left << "\" y=\"" << y0 + 32 << "\" fill=\"#e07b00\">" << p.overlay_label
+          << ": p50 " << num(c.p50) << ", p99 " << num(c.p99) << ", p99.9 " << num(c.p999) << ", max " << num(c.max)
+          << " (n=" << c.count << ")</text>\n";
+    }
+    auto marker = [&](double v, const char* colour, const std::string& label, double dy) {
+      if (v < 0 || v > top) return;
+      svg << "<line x1=\"" << x_of(v) << "\" y1=\"" << base - plot_h << "\" x2=\"" << x_of(v) << "\" y2=\"" << base
+          << "\" stroke=\"" << colour << "\" stroke-dasharray=\"4 3\"/>\n<text x=\"" << x_of(v) + 3 << "\" y=\""
+          << base - plot_h + dy << "\" fill=\"" << colour << "\">" << label << "</text>\n";
+    };
+    marker(h.quantile(0.5) / p.unit_ns, "#555555", "p50", 12);
+    marker(h.quantile(0.99) / p.unit_ns, "#555555", "p99", 26);
+    if (p.budget > 0) marker(p.budget, "#c0392b", p.budget_label, 40);
+    svg << "<line x1=\"" << left << "\" y1=\"" << base << "\" x2=\"" << left + plot_w << "\" y2=\"" << base
         << "\" stroke=\"black\"/>\n";
     for (int k = 0; k <= 5; ++k) {
-      svg << "<text x=\"" << 60 + plot_w * k / 5 - 10 << "\" y=\"" << y0 + 30 + plot_h + 16 << "\">"
-          << top_us * k / 5 << "</text>\n";
+      std::array<char, 32> b{};
+      std::snprintf(b.data(), b.size(), "%g", top * k / 5);
+      svg << "<text x=\"" << left + plot_w * k / 5 - 10 << "\" y=\"" << base + 16 << "\">" << b.data()
+          << (k == 5 ? "+" : "") << "</text>\n";
     }
-    svg << "<text x=\"4\" y=\"" << y0 + 40 << "\">log n</text>\n";
+    svg << "<text x=\"4\" y=\"" << base - plot_h + 10 << "\">log n</text>\n";
   }
   svg << "</svg>\n";
   const std::string text = svg.str();

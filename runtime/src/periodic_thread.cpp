@@ -46,7 +46,7 @@ void PeriodicThread::run(const Tick& tick, const std::atomic<bool>& stop_flag, s
     schedule.on_wake(wake);
     if (first_wake < 0) first_wake = wake;
     last_wake = wake;
-    tick(wake, index++);
+    tick(wake, index++, deadline);
     const std::int64_t done = clock_.now_ns();
     compute.record(done - wake);
     schedule.on_tick_done(done);

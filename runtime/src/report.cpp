@@ -81,15 +81,19 @@ Status write_file_atomically(const std::filesystem::path& path, const std::funct
 
 Status write_tick_csv(const std::filesystem::path& path, const std::vector<TickRecord>& ticks) {
   return write_file_atomically(path, [&](std::FILE* f) {
+    // late_us: how late the tick woke for its period's deadline (empty where not known); tick_us:
+    // from the wake-up to the force written.
     std::fputs("t,device_x,device_y,device_z,proxy_x,proxy_y,proxy_z,force_x,force_y,force_z,contacts,state,"
-               "input_to_force_us\n",
+               "input_to_force_us,late_us,tick_us\n",
                f);
     const std::int64_t t0 = ticks.empty() ? 0 : ticks.front().t_wake_ns;
     for (const auto& r : ticks) {
-      std::fprintf(f, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%u,%d,%.3f\n",
+      std::fprintf(f, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%u,%d,%.3f,",
                    static_cast<double>(r.t_wake_ns - t0) * 1e-9, r.device_m.x, r.device_m.y, r.device_m.z,
                    r.proxy_m.x, r.proxy_m.y, r.proxy_m.z, r.force_n.x, r.force_n.y, r.force_n.z, r.contacts,
                    static_cast<int>(r.state), static_cast<double>(r.t_force_ns - r.t_sample_ns) * 1e-3);
+      if (r.t_deadline_ns > 0) std::fprintf(f, "%.3f", static_cast<double>(r.t_wake_ns - r.t_deadline_ns) * 1e-3);
+      std::fprintf(f, ",%.3f\n", static_cast<double>(r.t_force_ns - r.t_wake_ns) * 1e-3);
     }
   });
 }

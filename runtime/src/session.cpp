@@ -419,7 +419,7 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
   report.cpu_latency = cpu_latency ? cpu_latency->state() : "not requested";
   PeriodicThread haptic_thread(clock, pc);
   if (devices.on_start) devices.on_start();
-  haptic_thread.start([&hs](std::int64_t now, std::uint64_t i) { hs.tick(now, i); });
+  haptic_thread.start([&hs](std::int64_t now, std::uint64_t i, std::int64_t deadline) { hs.tick(now, i, deadline); });
   // A pinned haptic thread gets its CPU to itself within the process: every other thread (this
   // one, the render loop and the GL driver's workers it started, device I/O threads) moves to the
   // other CPUs. Those still running get their masks back when the session ends.

@@ -108,7 +108,7 @@ TEST(Cli, CtrlCWhileTracingLosesNothing) {
     last = line;
   }
   EXPECT_GT(rows, 500u) << "the ticks of the run are there";
-  EXPECT_EQ(std::count(last.begin(), last.end(), ','), 12) << "the last row is complete: " << last;
+  EXPECT_EQ(std::count(last.begin(), last.end(), ','), 14) << "the last row is complete: " << last;
   std::ifstream jf(out / "run.json");
   ASSERT_TRUE(jf.good());
   const auto j = nlohmann::json::parse(jf);
@@ -204,6 +204,121 @@ TEST(Latency, VsCyclictestRunsItBesideTheLoopsAndStopsItWhenTheyEnd) {
   j = read_json();
   EXPECT_TRUE(j.contains("haptic_period_error_us"));
   EXPECT_FALSE(j.contains("cyclictest_us"));
+  std::filesystem::remove_all(dir);
+}
+
+std::vector<std::string> split(const std::string& line, char sep) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream in(line);
+  while (std::getline(in, cell, sep)) out.push_back(cell);
+  if (!line.empty() && line.back() == sep) out.emplace_back();
+  return out;
+}
+
+// Every output `tactus latency` is asked for, complete and consistent with the report: the per-tick
+// CSV (a row per tick, how late each woke and how long it took), the trace-event timeline (a
+// complete event per tick and per frame, as Perfetto / chrome://tracing read them) and the SVG (a
+// panel per distribution, cyclictest's drawn over our period error).
+TEST(Latency, EveryOutputIsWrittenCompleteAndAgreesWithTheReport) {
+  const auto dir = std::filesystem::temp_directory_path() / ("tactus_cli_outputs_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string env = std::string("PATH=") + FAKE_CYCLICTEST_DIR + ":$PATH FAKE_CT_DIR=" + dir.string();
+  const RunResult r = run("latency --sim --duration 1.5 --width 32 --height 32 --vs-cyclictest --json " +
+                              (dir / "l.json").string() + " --csv " + (dir / "l.csv").string() + " --trace-events " +
+                              (dir / "l.trace.json").string() + " --svg " + (dir / "l.svg").string(),
+                          env);
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::ifstream jf(dir / "l.json");
+  ASSERT_TRUE(jf.good());
+  const auto j = nlohmann::json::parse(jf);
+  const auto ticks = j.at("haptic_ticks").get<std::size_t>();
+  const auto frames = j.at("frames").get<std::size_t>();
+  ASSERT_GT(ticks, 1000u);
+  ASSERT_GT(frames, 10u);
+
+  // CSV
+  std::ifstream csv(dir / "l.csv");
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line,
+            "t,device_x,device_y,device_z,proxy_x,proxy_y,proxy_z,force_x,force_y,force_z,contacts,state,"
+            "input_to_force_us,late_us,tick_us");
+  std::vector<double> late, tick_us;
+  double last_t = -1.0;
+  std::size_t rows = 0;
+  while (std::getline(csv, line)) {
+    ++rows;
+    const auto cells = split(line, ',');
+    ASSERT_EQ(cells.size(), 15u) << line;
+    const double t = std::stod(cells[0]);
+    EXPECT_GT(t, last_t) << "one row per tick, in time order";
+    last_t = t;
+    late.push_back(std::stod(cells[13]));
+    tick_us.push_back(std::stod(cells[14]));
+    EXPECT_GE(late.back(), 0.0) << "a sleep to an absolute deadline never wakes early: " << line;
+    EXPECT_GE(tick_us.back(), 0.0) << line;
+  }
+  EXPECT_EQ(rows, ticks);
+  std::nth_element(late.begin(), late.begin() + static_cast<long>(late.size() / 2), late.end());
+  const double late_p50 = late[late.size() / 2];
+  const double report_p50 = j.at("haptic_period_error_us").at("p50").get<double>();
+  EXPECT_NEAR(late_p50, report_p50, 0.15 * report_p50 + 5.0) << "the CSV's lateness is the report's period error";
+
+  // Trace events
+  std::ifstream tf(dir / "l.trace.json");
+  ASSERT_TRUE(tf.good());
+  const auto trace = nlohmann::json::parse(tf);
+  EXPECT_EQ(trace.value("displayTimeUnit", ""), "ns");
+  std::size_t tick_events = 0, frame_events = 0, names = 0;
+  double last_ts = -1.0;
+  for (const auto& e : trace.at("traceEvents")) {
+    const std::string ph = e.at("ph").get<std::string>();
+    if (ph == "M") {
+      ++names;
+      continue;
+    }
+    ASSERT_EQ(ph, "X") << e.dump();
+    EXPECT_GE(e.at("ts").get<double>(), 0.0) << e.dump();
+    EXPECT_GE(e.at("dur").get<double>(), 0.0) << e.dump();
+    if (e.at("name") == "tick") {
+      ++tick_events;
+      EXPECT_GE(e.at("ts").get<double>(), last_ts);
+      last_ts = e.at("ts").get<double>();
+      EXPECT_GE(e.at("args").at("late_us").get<double>(), 0.0);
+    } else if (e.at("name") == "frame") {
+      ++frame_events;
+      const auto& args = e.at("args");
+      if (args.at("snapshot").get<int>() > 0) {
+        EXPECT_GT(args.at("motion_to_photon_us").get<double>(), 0.0) << e.dump();
+        EXPECT_LT(args.at("motion_to_photon_us").get<double>(), 1e6) << e.dump();
+      } else {
+        EXPECT_FALSE(args.contains("motion_to_photon_us")) << "no sample shown yet: " << e.dump();
+      }
+    }
+  }
+  EXPECT_EQ(names, 2u) << "the haptic and render threads are named";
+  EXPECT_EQ(tick_events, ticks);
+  EXPECT_EQ(frame_events, frames);
+
+  // SVG
+  std::ifstream sf(dir / "l.svg");
+  const std::string svg((std::istreambuf_iterator<char>(sf)), {});
+  EXPECT_EQ(svg.rfind("<svg xmlns=\"http://www.w3.org/2000/svg\"", 0), 0u);
+  EXPECT_EQ(svg.substr(svg.size() - 7), "</svg>\n");
+  for (const char* title : {"haptic period error (µs)", "haptic tick compute (µs)", "input to force (µs)",
+                            "motion to photon (ms)", "frame time (ms)", "cyclictest wake-up: p50 40.", "budget 1.2 ms"})
+    EXPECT_NE(svg.find(title), std::string::npos) << title;
+  auto count = [&](const std::string& what) {
+    std::size_t n = 0;
+    for (auto at = svg.find(what); at != std::string::npos; at = svg.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("<text"), count("</text>"));
+  EXPECT_EQ(count("nan"), 0u);
+  EXPECT_EQ(count("inf"), 0u);
+  EXPECT_GT(count("<rect"), 20u) << "bars were drawn";
   std::filesystem::remove_all(dir);
 }
 

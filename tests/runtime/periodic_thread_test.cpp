@@ -25,15 +25,17 @@ TEST(PeriodicThread, ManualClockRunsExactPeriodsAndCountsOverruns) {
   cfg.period_ns = 1'000'000;
   cfg.spin_ns = 50'000;  // spinning on a manual clock must not hang
   PeriodicThread loop(clock, cfg);
-  std::vector<std::int64_t> wakes;
+  std::vector<std::int64_t> wakes, deadlines;
   std::atomic<bool> stop{false};
   loop.run(
-      [&](std::int64_t now, std::uint64_t i) {
+      [&](std::int64_t now, std::uint64_t i, std::int64_t deadline) {
         wakes.push_back(now);
+        deadlines.push_back(deadline);
         clock.advance_ns(i == 10 ? 2'500'000 : 100'000);  // tick 10 overruns by 2.5 periods
       },
       stop, 20);
   ASSERT_EQ(wakes.size(), 20u);
+  for (std::size_t i = 0; i < wakes.size(); ++i) EXPECT_EQ(deadlines[i], wakes[i]) << "a manual clock wakes on time";
   for (std::size_t i = 1; i < wakes.size(); ++i) {
     const std::int64_t gap = wakes[i] - wakes[i - 1];
     if (i == 11) {
@@ -54,7 +56,7 @@ TEST(PeriodicThread, RealThreadReportsWhatWasGranted) {
   cfg.realtime.lock_memory = false;
   PeriodicThread loop(MonotonicClock::instance(), cfg);
   std::atomic<std::uint64_t> n{0};
-  loop.start([&](std::int64_t, std::uint64_t) { n.fetch_add(1); });
+  loop.start([&](std::int64_t, std::uint64_t, std::int64_t) { n.fetch_add(1); });
   const std::string granted = loop.grant().scheduling;
   EXPECT_TRUE(granted == "SCHED_FIFO:80" || granted == "SCHED_OTHER") << granted;
   if (granted == "SCHED_OTHER") {

@@ -65,7 +65,8 @@ struct HapticPipeline {
   double max_force_n = 0.0;
   bool was_ok = false;
 
-  void tick(std::int64_t wake_ns, std::uint64_t index) noexcept {
+  /// One tick: woken at `wake_ns` for the period ending at `deadline_ns` (0 when not known).
+  void tick(std::int64_t wake_ns, std::uint64_t index, std::int64_t deadline_ns = 0) noexcept {
     const bool fresh = device->read(sample);
     const DeviceState state = device->state();
     const Vec3 device_world = mapping.offset_m + sample.position_m;
@@ -141,7 +142,8 @@ struct HapticPipeline {
         if (now_state != DeviceState::lost && now_state != DeviceState::error) truth_world = mapping.offset_m + truth();
       }
       records->push_back(
-          TickRecord{wake_ns, sample.t_ns, t_force, device_world, out.proxy_m, force, out.contacts, state, truth_world});
+          TickRecord{wake_ns, sample.t_ns, t_force, device_world, out.proxy_m, force, out.contacts, state, truth_world,
+                     deadline_ns});
     }
   }
 };

@@ -87,7 +87,10 @@ class Cyclictest {
 
 /// Chrome/Perfetto trace-event JSON: haptic ticks and frames as complete events.
 [[nodiscard]] Status write_trace_events(const std::filesystem::path& path, const SessionReport& r);
-/// An SVG histogram (log-scaled counts) of the haptic period error and tick compute time.
-[[nodiscard]] Status write_histogram_svg(const std::filesystem::path& path, const SessionReport& r);
+/// SVG histograms (log-scaled counts), one panel per measured distribution: haptic period error
+/// (with `cyclictest`'s wake-up latency drawn over it when given), tick compute, input-to-force,
+/// motion-to-photon and frame time, each with its p50, p99 and budget marked.
+[[nodiscard]] Status write_histogram_svg(const std::filesystem::path& path, const SessionReport& r,
+                                         const Histogram* cyclictest = nullptr);
 
 }  // namespace tactus::runtime

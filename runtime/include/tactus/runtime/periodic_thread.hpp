@@ -33,8 +33,9 @@ struct PeriodicStats {
 
 class PeriodicThread {
  public:
-  /// The tick gets the wake time and the tick index. It runs on the real-time thread.
-  using Tick = std::function<void(std::int64_t now_ns, std::uint64_t index)>;
+  /// The tick gets the wake time, the tick index and the deadline it woke for. It runs on the
+  /// real-time thread.
+  using Tick = std::function<void(std::int64_t now_ns, std::uint64_t index, std::int64_t deadline_ns)>;
 
   PeriodicThread(Clock& clock, PeriodicConfig config) : clock_(clock), config_(config) {}
   PeriodicThread(const PeriodicThread&) = delete;

@@ -84,6 +84,7 @@ struct TickRecord {
   std::uint32_t contacts;
   DeviceState state;
   Vec3 true_device_m;  // a simulated device's ground-truth position at the tick (world frame), else 0
+  std::int64_t t_deadline_ns = 0;  // the period's deadline the tick woke for (0: not known)
 };
 
 struct FrameRecord {

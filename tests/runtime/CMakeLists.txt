@@ -11,6 +11,7 @@ target_compile_definitions(runtime_tests PRIVATE FAKE_CYCLICTEST_DIR="${PROJECT_
 # The two loops together: run under TSan in CI (label concurrency).
 tactus_add_test(NAME session_tests SOURCES session_test.cpp fault_test.cpp finger_forces_test.cpp LIBS tactus::runtime
                 LABELS concurrency)
+target_include_directories(session_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 
 # End to end through the `tactus` executable: CLI errors and the headless slice.
 tactus_add_test(NAME cli_tests SOURCES cli_test.cpp LIBS tactus::core nlohmann_json::nlohmann_json PkgConfig::STB

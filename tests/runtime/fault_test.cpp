@@ -11,6 +11,7 @@
 #include "tactus/runtime/haptic_pipeline.hpp"
 #include "tactus/runtime/session.hpp"
 #include "tactus/sim/falcon_twin.hpp"
+#include "headless_session.hpp"
 
 namespace tactus::runtime {
 namespace {
@@ -33,13 +34,9 @@ struct FaultRun {
       t_start_ns = MonotonicClock::instance().now_ns();
       if (dev.on_start) dev.on_start();
     };
-    opt.duration_s = duration_s;
-    opt.display = DisplayMode::headless;
-    opt.width = 64;
-    opt.height = 48;
+    opt = test_support::headless_options(duration_s, 64, 48);
     opt.render_hz = 30;
     opt.record_ticks = true;
-    opt.realtime.lock_memory = false;
   }
   Result<SessionReport> run(const std::function<void(FaultRun&)>& script) {
     std::atomic<bool> stop{false};

@@ -11,6 +11,7 @@
 
 #include "tactus/runtime/devices.hpp"
 #include "tactus/sim/opengloves_twin.hpp"
+#include "headless_session.hpp"
 
 namespace tactus::runtime {
 namespace {
@@ -110,12 +111,7 @@ TEST(FingerForces, SimulatedGloveServosHoldFingersOnTheTableInASession) {
       "haptic": {"stiffness": 600, "damping": 0, "static_friction": 0, "dynamic_friction": 0}}]})",
                            ".");
   ASSERT_TRUE(scene.ok()) << scene.error().message;
-  SessionOptions opt;
-  opt.duration_s = 3.0;
-  opt.display = DisplayMode::headless;
-  opt.width = 32;
-  opt.height = 32;
-  opt.realtime.lock_memory = false;
+  SessionOptions opt = test_support::headless_options(3.0);
   std::atomic<bool> stop{false};
   auto r = run_session(*scene, sd, opt, clock, stop);
   ASSERT_TRUE(r.ok()) << r.error().message;

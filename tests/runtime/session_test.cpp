@@ -11,6 +11,7 @@
 
 #include "tactus/runtime/devices.hpp"
 #include "tactus/runtime/latency.hpp"
+#include "headless_session.hpp"
 
 namespace tactus::runtime {
 namespace {
@@ -24,14 +25,9 @@ TEST(Session, BothLoopsRunAndMeasureEveryDistribution) {
   sd.mapping = dev->mapping;
   sd.on_start = dev->on_start;
   sd.truth = dev->truth;
-  SessionOptions opt;
-  opt.duration_s = 2.5;
-  opt.display = DisplayMode::headless;
-  opt.width = 64;
-  opt.height = 48;
+  SessionOptions opt = test_support::headless_options(2.5, 64, 48);
   opt.render_hz = 30;
   opt.record_ticks = true;
-  opt.realtime.lock_memory = false;
   std::atomic<bool> stop{false};
   auto r = run_session(demo_scene(), sd, opt, clock, stop);
   ASSERT_TRUE(r.ok()) << r.error().message;
@@ -62,14 +58,9 @@ TEST(Session, AdaptiveRenderingTradesQualityForRateAndSaysWhatItPaid) {
     auto dev = open_devices(DeviceChoice{}, clock);
     EXPECT_TRUE(dev.ok());
     const SessionDevices sd = dev->session_devices();
-    SessionOptions opt;
-    opt.duration_s = 2.0;
-    opt.display = DisplayMode::headless;
-    opt.width = 640;
-    opt.height = 480;
+    SessionOptions opt = test_support::headless_options(2.0, 640, 480);
     opt.render_hz = 400;
     opt.adaptive = adaptive;
-    opt.realtime.lock_memory = false;
     std::atomic<bool> stop{false};
     auto r = run_session(demo_scene(), sd, opt, clock, stop);
     EXPECT_TRUE(r.ok());
@@ -97,12 +88,7 @@ TEST(Session, StopFlagEndsAnOpenEndedSession) {
   SessionDevices sd;
   sd.force = dev->force.get();
   sd.mapping = dev->mapping;
-  SessionOptions opt;
-  opt.duration_s = 0;  // until stopped
-  opt.display = DisplayMode::headless;
-  opt.width = 32;
-  opt.height = 32;
-  opt.realtime.lock_memory = false;
+  SessionOptions opt = test_support::headless_options(0);  // until stopped
   std::atomic<bool> stop{false};
   std::thread stopper([&] {
     // Long enough for start-up (device handshake, GL context) even under TSan on a loaded machine.
@@ -130,12 +116,7 @@ TEST(Session, APinnedHapticThreadHasItsCpuToItselfAndTheMasksComeBack) {
   auto dev = open_devices(DeviceChoice{}, clock);
   ASSERT_TRUE(dev.ok());
   const SessionDevices sd = dev->session_devices();
-  SessionOptions opt;
-  opt.duration_s = 1.2;
-  opt.display = DisplayMode::headless;
-  opt.width = 32;
-  opt.height = 32;
-  opt.realtime.lock_memory = false;
+  SessionOptions opt = test_support::headless_options(1.2);
   opt.realtime.cpu = cpu;
   int started = 0, status_calls = 0, status_on_cpu = 0;
   opt.on_loops_started = [&] { ++started; };

@@ -449,7 +449,8 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
   }
   haptic_thread.stop();
   // Leave the device with zero force.
-  if (devices.force->state() == DeviceState::ok) devices.force->write_force(Vec3{});
+  if (const DeviceState s = devices.force->state(); s == DeviceState::ok || s == DeviceState::stale)
+    devices.force->write_force(Vec3{});
   shared.stop.store(true, std::memory_order_release);
   render_thread.join();
   restore_other_threads(report.isolation);

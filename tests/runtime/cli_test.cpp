@@ -103,12 +103,13 @@ TEST(Cli, CtrlCWhileTracingLosesNothing) {
   std::size_t rows = 0;
   std::getline(trace, line);
   EXPECT_EQ(line.rfind("t,device_x,device_y,device_z,proxy_x", 0), 0u) << line;
+  const auto columns = std::count(line.begin(), line.end(), ',');
   while (std::getline(trace, line)) {
     ++rows;
     last = line;
   }
   EXPECT_GT(rows, 500u) << "the ticks of the run are there";
-  EXPECT_EQ(std::count(last.begin(), last.end(), ','), 14) << "the last row is complete: " << last;
+  EXPECT_EQ(std::count(last.begin(), last.end(), ','), columns) << "the last row is complete: " << last;
   std::ifstream jf(out / "run.json");
   ASSERT_TRUE(jf.good());
   const auto j = nlohmann::json::parse(jf);

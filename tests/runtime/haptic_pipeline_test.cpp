@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "alloc_counter.hpp"
 #include "tactus/runtime/devices.hpp"
 #include "tactus/sim/falcon_twin.hpp"
@@ -137,6 +139,105 @@ TEST(HapticPipeline, UnpluggedDeviceGetsNoForceAndTheProxyFollowsTheLastSample) 
   ASSERT_TRUE(rig.a.acquire());
   EXPECT_NE(rig.a.front().device_state, DeviceState::ok) << "an unplug is seen within a tick or two";
   EXPECT_EQ(rig.a.front().force_n, (Vec3{}));
+}
+
+// A device that stops answering (replies 100 ms late: stale after 5 ms) while it is pushing into the
+// sphere is commanded zero force: the resends that solicit its next reply carry no force either.
+TEST(HapticPipeline, AStaleDeviceIsCommandedZeroForce) {
+  Rig rig;
+  double pushing = 0.0;
+  for (std::uint64_t i = 0; i < 2500; ++i) {
+    rig.pipe->tick(rig.clock.now_ns(), i);
+    rig.clock.sleep_until_ns(rig.clock.now_ns() + 1'000'000);
+    if (i > 1500) pushing = std::max(pushing, norm(rig.dev.twin->motor_force_n()));
+  }
+  ASSERT_NE(rig.dev.twin, nullptr);
+  ASSERT_GT(pushing, 0.5) << "the scripted hand presses into the sphere";
+  ASSERT_GT(norm(rig.dev.twin->motor_force_n()), 0.1);
+  rig.dev.twin->set_added_latency_ns(100'000'000);
+  bool went_stale = false;
+  for (std::uint64_t i = 2500; i < 2530; ++i) {
+    rig.pipe->tick(rig.clock.now_ns(), i);
+    rig.clock.sleep_until_ns(rig.clock.now_ns() + 1'000'000);
+    went_stale = went_stale || rig.dev.force->state() == DeviceState::stale;
+  }
+  ASSERT_TRUE(went_stale);
+  ASSERT_EQ(rig.dev.force->state(), DeviceState::stale);
+  const auto cmd = rig.dev.twin->last_command();
+  EXPECT_EQ(cmd.motor[0], 0);
+  EXPECT_EQ(cmd.motor[1], 0);
+  EXPECT_EQ(cmd.motor[2], 0);
+  EXPECT_LT(norm(rig.dev.twin->motor_force_n()), 1e-9) << "the motors render nothing";
+  ASSERT_TRUE(rig.a.acquire());
+  EXPECT_EQ(rig.a.front().force_n, (Vec3{}));
+}
+
+/// A force device whose state the test sets, with samples that always look fresh (so the limiter's
+/// own staleness check does not see a thing): what reaches it depends on the state alone.
+struct ScriptedDevice final : ForceDevice {
+  DeviceInfo inf;
+  Vec3 position;
+  DeviceState st = DeviceState::ok;
+  Clock* clock = nullptr;
+  std::uint64_t seq = 0;
+  std::uint64_t writes = 0;
+  Vec3 last_force{};
+  ScriptedDevice() {
+    inf.name = "scripted";
+    inf.max_force_n = 8.0;
+    inf.max_stiffness_n_per_m = 2000.0;
+    inf.max_damping_n_s_per_m = 5.0;
+  }
+  bool read(DeviceSample& out) noexcept override {
+    out.t_ns = clock->now_ns();
+    out.position_m = position;
+    out.velocity_m_per_s = {};
+    out.seq = ++seq;
+    out.valid = true;
+    return true;
+  }
+  [[nodiscard]] DeviceState state() const noexcept override { return st; }
+  [[nodiscard]] const DeviceInfo& info() const noexcept override { return inf; }
+  bool write_force(const Vec3& f) noexcept override {
+    last_force = f;
+    ++writes;
+    return true;
+  }
+};
+
+// A device that says it is stale is sent zero force at once (it may still be listening: a Falcon
+// whose replies are late keeps applying its last command), not left with the last force.
+TEST(HapticPipeline, ADeviceThatGoesStaleIsSentZeroForceAtOnce) {
+  Clock& clock = MonotonicClock::instance();
+  ScriptedDevice dev;
+  dev.clock = &clock;
+  Scene scene = demo_scene();
+  haptics::WorldOptions wo;
+  wo.device = dev.info();
+  auto w = haptics::HapticWorld::build(scene, wo);
+  ASSERT_TRUE(w.ok()) << w.error().message;
+  TripleBuffer<Snapshot> a, b;
+  DeviceMapping mapping;  // device frame = world frame
+  HapticPipeline pipe(std::move(w).value(), &dev, mapping, clock, 1e-3, 5'000'000, a, b, nullptr);
+  // Start above the demo sphere's top, then press 5 mm into it for a second.
+  const Vec3 top{0.0, 0.05, 0.0};  // the demo sphere's top, world frame
+  dev.position = top + Vec3{0, 0.02, 0};
+  for (std::uint64_t i = 0; i < 50; ++i) pipe.tick(clock.now_ns(), i);
+  dev.position = top - Vec3{0, 0.005, 0};
+  for (std::uint64_t i = 50; i < 1050; ++i) {
+    pipe.tick(clock.now_ns(), i);
+    clock.sleep_until_ns(clock.now_ns() + 1'000'000);
+  }
+  ASSERT_GT(norm(dev.last_force), 0.5) << "pressing into the sphere";
+  dev.st = DeviceState::stale;
+  const std::uint64_t writes = dev.writes;
+  pipe.tick(clock.now_ns(), 1050);
+  EXPECT_GT(dev.writes, writes) << "a stale device is written to";
+  EXPECT_EQ(dev.last_force, (Vec3{})) << "and what it gets is zero";
+  dev.st = DeviceState::lost;
+  const std::uint64_t lost_writes = dev.writes;
+  pipe.tick(clock.now_ns(), 1051);
+  EXPECT_EQ(dev.writes, lost_writes) << "nothing is written to a lost device";
 }
 
 }  // namespace

@@ -331,13 +331,15 @@ TEST_F(RunWindow, ClosingTheWindowEndsTheRunWithEveryFileComplete) {
   std::string line, last;
   std::size_t rows = 0;
   std::getline(trace, line);
+  const auto columns = std::count(line.begin(), line.end(), ',');
+  EXPECT_EQ(line.rfind("t,device_x,", 0), 0u) << line;
   while (std::getline(trace, line)) {
     ++rows;
     last = line;
   }
   EXPECT_EQ(rows, j.at("haptic_ticks").get<std::size_t>()) << "every tick of the run is in the trace";
   EXPECT_GT(rows, 1000u);
-  EXPECT_EQ(std::count(last.begin(), last.end(), ','), 12) << "the last row is complete: " << last;
+  EXPECT_EQ(std::count(last.begin(), last.end(), ','), columns) << "the last row is complete: " << last;
   EXPECT_TRUE(std::filesystem::exists(out / "frame.png"));
   EXPECT_FALSE(std::filesystem::exists(out / "trace.csv.tmp"));
   std::filesystem::remove_all(out);

@@ -84,7 +84,7 @@ struct HapticPipeline {
     if (usable) {
       force = limiter.apply(out.force_n, wake_ns, sample);
     } else {
-      // Nothing reaches a lost or stale device; when it is back the force ramps in from zero.
+      // A lost or stale device gets no force; when it is back the force ramps in from zero.
       limiter.reset(wake_ns);
     }
     // Watchdog: a tick that has already run past its budget sends zero force rather than a force
@@ -94,7 +94,9 @@ struct HapticPipeline {
       ++watchdog_trips;
       limiter.reset(wake_ns);  // the force comes back through the limiter's ramp-in, never as a step
     }
-    if (state == DeviceState::ok) device->write_force(force);
+    // A stale device may still be listening (a Falcon whose replies are late keeps applying its
+    // last command): it is sent zero. A lost one is sent nothing.
+    if (state == DeviceState::ok || state == DeviceState::stale) device->write_force(force);
     const std::int64_t t_force = clock.now_ns();
     bool glove_ok = false;
     std::array<float, HandPose::kFingers> finger_force{};

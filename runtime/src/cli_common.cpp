@@ -3,25 +3,67 @@
 #include <cmath>
 
 namespace tactus::cli {
+namespace {
+
+bool is_force_device(const std::string& v) {
+  return v == "sim" || v == "falcon" || (v.rfind("evdev:", 0) == 0 && v.size() > 6);
+}
+bool is_real_glove(const std::string& v) {
+  return v == "5dt" || v == "opengloves" || (v.rfind("opengloves:", 0) == 0 && v.size() > 11);
+}
+
+}  // namespace
+
+Result<NamedDevices> named_devices(const SessionFlags& f) {
+  NamedDevices n;
+  std::string glove_from;  // which flag named the glove, for the error
+  for (const std::string& v : f.devices) {
+    if (is_force_device(v)) {
+      if (!n.force.empty() && n.force != v)
+        return Error{"--device " + n.force + " and --device " + v + " both name a force device; give one"};
+      n.force = v;
+    } else if (is_real_glove(v)) {
+      if (!n.glove.empty() && n.glove != v)
+        return Error{"--device " + n.glove + " and --device " + v + " both name a glove; give one"};
+      n.glove = v;
+      glove_from = "--device " + v;
+    } else {
+      return Error{"unknown device '" + v + "' (expected sim, falcon, evdev:PATH, 5dt, opengloves or opengloves:TTY)"};
+    }
+  }
+  if (!f.glove.empty()) {
+    if (!n.glove.empty() && n.glove != f.glove)
+      return Error{glove_from + " and --glove " + f.glove + " both name a glove; give one"};
+    n.glove = f.glove;
+  }
+  if (f.sim) {
+    if (!n.force.empty() && n.force != "sim") return Error{"--sim and --device " + n.force + " exclude each other"};
+    if (is_real_glove(n.glove))
+      return Error{"--sim and " + (glove_from.empty() ? "--glove " + n.glove : glove_from) +
+                   " exclude each other (a simulated glove: --glove sim or sim-opengloves)"};
+  }
+  return n;
+}
 
 void add_session_flags(CLI::App& sub, SessionFlags& f, double default_duration_s) {
   f.duration_s = default_duration_s;
   sub.add_option("--scene", f.scene, "Scene file (JSON); default: the built-in demo")->check(CLI::ExistingFile);
   sub.add_flag("--sim", f.sim, "Simulated devices (the default when no --device is given)");
-  sub.add_option("--device", f.device, "Force device: sim, falcon, or evdev:/dev/input/eventN (FF joystick)")
+  sub.add_option("--device", f.devices,
+                 "A device, repeatable: force device sim, falcon or evdev:/dev/input/eventN (FF joystick); glove 5dt, "
+                 "opengloves (found on the USB serial ports) or opengloves:/dev/ttyUSB0")
       ->check([](const std::string& v) {
-        return v == "sim" || v == "falcon" || (v.rfind("evdev:", 0) == 0 && v.size() > 6)
+        return is_force_device(v) || is_real_glove(v)
                    ? std::string()
-                   : std::string("expected sim, falcon or evdev:PATH, got '" + v + "'");
+                   : std::string("expected sim, falcon, evdev:PATH, 5dt, opengloves or opengloves:TTY, got '" + v + "'");
       });
   sub.add_option("--glove", f.glove,
                  "Glove: none, sim (simulated 5DT), sim-opengloves (simulated glove with finger servos), 5dt, "
-                 "or opengloves:/dev/ttyUSB0 (default: sim with simulated devices, none with real ones)")
+                 "opengloves or opengloves:/dev/ttyUSB0 (default: sim with simulated devices, none with real ones)")
       ->check([](const std::string& v) {
-        return v == "none" || v == "sim" || v == "sim-opengloves" || v == "5dt" ||
-                       (v.rfind("opengloves:", 0) == 0 && v.size() > 11)
+        return v == "none" || v == "sim" || v == "sim-opengloves" || is_real_glove(v)
                    ? std::string()
-                   : std::string("expected none, sim, sim-opengloves, 5dt or opengloves:TTY, got '" + v + "'");
+                   : std::string("expected none, sim, sim-opengloves, 5dt, opengloves or opengloves:TTY, got '" + v + "'");
       });
   sub.add_option("--firmware", f.firmware, "Firmware image for --device falcon")->check(CLI::ExistingFile);
   sub.add_flag("--headless", f.headless, "Render offscreen (EGL) even when a display exists");
@@ -56,9 +98,9 @@ Result<Scene> load_scene_or_demo(const SessionFlags& f) {
 
 Result<runtime::SessionOptions> session_options(const SessionFlags& f) {
   if (f.headless && f.window) return Error{"--headless and --window exclude each other"};
-  if (f.sim && !f.device.empty() && f.device != "sim")
-    return Error{"--sim and --device " + f.device + " exclude each other"};
-  if (f.inject_latency_ms > 0.0 && !f.device.empty() && f.device != "sim")
+  const auto named = named_devices(f);
+  if (!named) return Error{named.error().message};
+  if (f.inject_latency_ms > 0.0 && !named->force.empty() && named->force != "sim")
     return Error{"--inject-latency applies to the simulated device only"};
   runtime::SessionOptions o;
   o.duration_s = f.duration_s;
@@ -83,10 +125,14 @@ Result<runtime::SessionOptions> session_options(const SessionFlags& f) {
 
 runtime::DeviceChoice device_choice(const SessionFlags& f, const Scene& scene) {
   // The command line wins over the scene's "devices"; --sim forces the simulated devices.
+  // (session_options has already refused flags that contradict each other.)
+  const auto named = named_devices(f);
+  const NamedDevices n = named ? *named : NamedDevices{};
   runtime::DeviceChoice c;
-  c.force = f.sim ? "sim" : (!f.device.empty() ? f.device : (!scene.devices.force.empty() ? scene.devices.force : "sim"));
-  const std::string glove = !f.glove.empty() ? f.glove : scene.devices.glove;
+  c.force = f.sim ? "sim" : (!n.force.empty() ? n.force : (!scene.devices.force.empty() ? scene.devices.force : "sim"));
+  const std::string glove = !n.glove.empty() ? n.glove : scene.devices.glove;
   c.glove = !glove.empty() ? glove : (c.force == "sim" ? "sim" : "none");
+  // --sim makes a glove the scene names simulated too.
   if (f.sim && c.glove != "none" && c.glove != "sim-opengloves") c.glove = "sim";
   c.firmware = f.firmware;
   c.inject_latency_ns = static_cast<std::int64_t>(std::llround(f.inject_latency_ms * 1e6));

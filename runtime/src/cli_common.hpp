@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "tactus/core/result.hpp"
 #include "tactus/core/scene.hpp"
@@ -18,7 +19,7 @@ namespace tactus::cli {
 struct SessionFlags {
   std::filesystem::path scene;
   bool sim = false;
-  std::string device;
+  std::vector<std::string> devices;  // --device, repeatable: a force device and/or a glove
   std::string glove;
   std::filesystem::path firmware;
   bool headless = false;
@@ -46,5 +47,13 @@ void add_session_flags(CLI::App& sub, SessionFlags& f, double default_duration_s
 [[nodiscard]] Result<Scene> load_scene_or_demo(const SessionFlags& f);
 [[nodiscard]] Result<runtime::SessionOptions> session_options(const SessionFlags& f);
 [[nodiscard]] runtime::DeviceChoice device_choice(const SessionFlags& f, const Scene& scene);
+
+/// The devices the command line names: `--device` values sorted into the force device and the
+/// glove (with `--glove`); one of each at most.
+struct NamedDevices {
+  std::string force;  // sim, falcon, evdev:PATH; empty = not named
+  std::string glove;  // 5dt, opengloves, opengloves:TTY, sim, sim-opengloves, none; empty = not named
+};
+[[nodiscard]] Result<NamedDevices> named_devices(const SessionFlags& f);
 
 }  // namespace tactus::cli

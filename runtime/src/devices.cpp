@@ -11,6 +11,7 @@
 #include "tactus/drivers/fivedt.hpp"
 #include "tactus/drivers/hid_glove.hpp"
 #include "tactus/drivers/opengloves.hpp"
+#include "tactus/drivers/prober.hpp"
 #include "tactus/sim/falcon_twin.hpp"
 #include "tactus/sim/hid_twins.hpp"
 #include "tactus/sim/opengloves_twin.hpp"
@@ -39,7 +40,26 @@ SessionDevices OpenedDevices::session_devices() const {
   return sd;
 }
 
+namespace {
+
+/// The serial port of the first OpenGloves glove on the USB bus, or why there is none.
+Result<std::string> find_opengloves_port() {
+  drivers::ProbeOptions po;
+  po.use_libusb = false;  // the glove is a USB serial adapter: sysfs and /dev name its port
+  for (const auto& d : drivers::probe(po)) {
+    if (d.simulated || d.driver != "opengloves" || d.kind != drivers::NodeKind::serial) continue;
+    if (!d.problem.empty()) return Error{"OpenGloves glove on " + d.node + ": " + d.problem};
+    return d.node;
+  }
+  return Error{"no OpenGloves glove found on the USB serial ports (`tactus devices` lists what is connected); "
+               "name its port: --device opengloves:/dev/ttyUSB0"};
+}
+
+}  // namespace
+
 Result<OpenedDevices> open_devices(const DeviceChoice& choice, Clock& clock) {
+  if (choice.inject_latency_ns > 0 && choice.force != "sim")
+    return Error{"--inject-latency applies to the simulated device only (the force device is " + choice.force + ")"};
   OpenedDevices out;
   out.mapping.offset_m = {0.0, 0.045, 0.0};
   drivers::FalconOptions fo;
@@ -125,15 +145,22 @@ Result<OpenedDevices> open_devices(const DeviceChoice& choice, Clock& clock) {
     (*glove)->start();
     out.glove = std::move(glove).value();
     out.description += " + simulated OpenGloves (finger servos)";
-  } else if (choice.glove.rfind("opengloves:", 0) == 0) {
-    const std::string tty = choice.glove.substr(11);
+  } else if (choice.glove == "opengloves" || choice.glove.rfind("opengloves:", 0) == 0) {
+    std::string tty;
+    if (choice.glove == "opengloves") {
+      auto port = find_opengloves_port();
+      if (!port) return Error{port.error().message};
+      tty = *port;
+    } else {
+      tty = choice.glove.substr(11);
+    }
     auto glove = drivers::open_opengloves(tty, clock);
     if (!glove) return Error{"OpenGloves " + tty + ": " + glove.error().message};
     (*glove)->start();
     out.glove = std::move(glove).value();
     out.description += " + OpenGloves " + tty;
   } else if (choice.glove != "none") {
-    return Error{"unknown glove '" + choice.glove + "' (expected none, sim, sim-opengloves, 5dt or opengloves:TTY)"};
+    return Error{"unknown glove '" + choice.glove + "' (expected none, sim, sim-opengloves, 5dt, opengloves or opengloves:TTY)"};
   }
   return out;
 }

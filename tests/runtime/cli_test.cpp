@@ -77,6 +77,31 @@ TEST(Cli, BadSceneFileNamesTheKey) {
   expect_one_line_error("run --sim --headless --duration 0.2 --scene " + p.string(), "objects[0].material.shine");
 }
 
+// --device names a force device (sim, falcon, evdev:PATH) or a glove (5dt, opengloves,
+// opengloves:TTY), one of each at most; --sim refuses a real one; contradictions get one line that
+// names both flags. (These machines have no glove attached: naming one reaches its driver, which
+// says it is not there.)
+TEST(Cli, DevicesAreNamedWithDeviceOneOfEachKind) {
+  expect_one_line_error("run --headless --duration 0.2 --device falcon --device evdev:/dev/input/event9",
+                        "--device falcon and --device evdev:/dev/input/event9 both name a force device");
+  expect_one_line_error("run --headless --duration 0.2 --device 5dt --device opengloves:/dev/ttyUSB7",
+                        "--device 5dt and --device opengloves:/dev/ttyUSB7 both name a glove");
+  expect_one_line_error("run --headless --duration 0.2 --device 5dt --glove sim-opengloves",
+                        "--device 5dt and --glove sim-opengloves both name a glove");
+  expect_one_line_error("run --headless --duration 0.2 --sim --device opengloves", "--sim and --device opengloves exclude");
+  expect_one_line_error("run --headless --duration 0.2 --sim --glove 5dt", "--sim and --glove 5dt exclude");
+  expect_one_line_error("run --headless --duration 0.2 --device 5dt", "5DT glove: no 5DT glove");
+  expect_one_line_error("run --headless --duration 0.2 --device opengloves", "no OpenGloves glove found");
+  expect_one_line_error("run --headless --duration 0.2 --device opengloves:/dev/tactus-no-such-tty",
+                        "OpenGloves /dev/tactus-no-such-tty");
+  // A force device named by the scene counts as much as one on the command line.
+  const auto p = std::filesystem::temp_directory_path() / ("tactus_cli_falcon_scene_" + std::to_string(::getpid()) + ".json");
+  std::ofstream(p) << R"({"devices": {"force": "falcon"}, "objects": [{"mesh": {"builtin": "sphere"}, "haptic": {}}]})";
+  expect_one_line_error("latency --duration 0.2 --inject-latency 2 --scene " + p.string(),
+                        "--inject-latency applies to the simulated device only (the force device is falcon)");
+  std::filesystem::remove(p);
+}
+
 TEST(Cli, HeadlessAndWindowExcludeEachOther) {
   expect_one_line_error("run --headless --window --duration 0.1", "exclude");
 }

@@ -76,17 +76,29 @@ int latency_command(const LatencyFlags& lf) {
   // how old they already were then (the transport delay: the true trajectory against the decoded
   // positions at their arrival stamps). The input-to-force distribution then runs from the
   // physical sample, and the age at force time is measured by the same alignment at t_force.
-  Histogram driver_input_to_force = r.input_to_force_ns;
+  // Motion-to-photon likewise runs from the physical sample.
+  Histogram driver_input_to_force = r.input_to_force_ns, driver_motion_to_photon = r.motion_to_photon_ns;
   std::optional<double> transport_delay_ns, age_at_force_ns;
   if (sd.truth) {
     age_at_force_ns = runtime::motion_aligned_delay_ns(r.ticks, runtime::AlignAt::force);
     if (auto d = runtime::motion_aligned_delay_ns(r.ticks, runtime::AlignAt::sample)) {
       transport_delay_ns = std::max(0.0, *d);
-      Histogram shifted;
-      for (const auto& t : r.ticks)
-        if (t.state == DeviceState::ok && t.t_sample_ns > 0 && t.t_force_ns - t.t_sample_ns < 1'000'000'000)
-          shifted.record(t.t_force_ns - t.t_sample_ns + static_cast<std::int64_t>(std::llround(*transport_delay_ns)));
-      r.input_to_force_ns = shifted;
+      const auto delay = static_cast<std::int64_t>(std::llround(*transport_delay_ns));
+      // Each sample once, at the tick that used it first (as the loop's own histogram counts it).
+      Histogram to_force;
+      std::int64_t previous_sample = -1;
+      for (const auto& t : r.ticks) {
+        const bool fresh = t.t_sample_ns != previous_sample;
+        previous_sample = t.t_sample_ns;
+        if (fresh && t.state == DeviceState::ok && t.t_sample_ns > 0 && t.t_force_ns - t.t_sample_ns < 1'000'000'000)
+          to_force.record(t.t_force_ns - t.t_sample_ns + delay);
+      }
+      r.input_to_force_ns = to_force;
+      Histogram to_photon;
+      for (const auto& fr : r.frames_log)
+        if (fr.snapshot_seq > 0 && fr.device_ok) to_photon.record(fr.t_presented_ns - fr.t_sample_ns + delay);
+      // The frame log holds the first frames of a very long run only; then the loop's own stays.
+      if (to_photon.count() == r.motion_to_photon_ns.count()) r.motion_to_photon_ns = to_photon;
     }
   }
   const runtime::Environment env = runtime::read_environment(r.grant);
@@ -150,6 +162,8 @@ int latency_command(const LatencyFlags& lf) {
     if (transport_delay_ns) j["transport_delay_us"] = *transport_delay_ns / 1e3;
     if (age_at_force_ns) j["sample_age_at_force_us"] = *age_at_force_ns / 1e3;
     if (driver_input_to_force.count()) j["receive_to_force_us"] = runtime::distribution_us(driver_input_to_force);
+    if (transport_delay_ns && driver_motion_to_photon.count())
+      j["receive_to_photon_us"] = runtime::distribution_us(driver_motion_to_photon);
     if (ct && ct->error.empty()) {
       j["cyclictest_us"] = runtime::distribution_us(ct->latency_ns);
       j["cyclictest_run"] = lf.cyclictest_alone ? "alone after the session" : "beside the loops";

@@ -397,8 +397,8 @@ Status write_trace_events(const std::filesystem::path& path, const SessionReport
     std::fprintf(f, ",\n{\"name\":\"frame\",\"ph\":\"X\",\"pid\":1,\"tid\":2,\"ts\":%.3f,\"dur\":%.3f,\"args\":{\"snapshot\":%llu",
                  static_cast<double>(fr.t_start_ns - t0) / 1e3, static_cast<double>(fr.t_presented_ns - fr.t_start_ns) / 1e3,
                  static_cast<unsigned long long>(fr.snapshot_seq));
-    // A frame drawn before the first snapshot shows no sample: no motion-to-photon.
-    if (fr.snapshot_seq > 0)
+    // A frame drawn before the first snapshot, or while the device is not ok, shows no motion.
+    if (fr.snapshot_seq > 0 && fr.device_ok)
       std::fprintf(f, ",\"motion_to_photon_us\":%.1f", static_cast<double>(fr.t_presented_ns - fr.t_sample_ns) / 1e3);
     std::fputs("}}", f);
   }

@@ -322,8 +322,11 @@ void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, Tr
       res.adaptive.min_resolution_scale = std::min(res.adaptive.min_resolution_scale, st.resolution_scale);
       res.adaptive.max_paying_error_px = std::max(res.adaptive.max_paying_error_px, st.paying_error_px);
     }
-    if (snap.seq > 0) res.motion_to_photon_ns.record(t1 - snap.t_sample_ns);
-    if (res.log.size() < max_log) res.log.push_back(FrameRecord{t0, t1, snap.t_sample_ns, snap.seq});
+    // Motion-to-photon: the age of the sample a frame shows, when it shows the device's motion (not
+    // before the first snapshot, not while the device is lost or stale).
+    const bool device_ok = snap.device_state == DeviceState::ok;
+    if (snap.seq > 0 && device_ok) res.motion_to_photon_ns.record(t1 - snap.t_sample_ns);
+    if (res.log.size() < max_log) res.log.push_back(FrameRecord{t0, t1, snap.t_sample_ns, snap.seq, device_ok});
     if (first < 0) first = t1;
     last = t1;
     ++res.frames;

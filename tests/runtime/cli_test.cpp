@@ -172,9 +172,14 @@ TEST(Latency, RecoversAnInjectedThreeMillisecondsWithinFiftyMicroseconds) {
   const double age3 = slow.at("sample_age_at_force_us").get<double>();
   EXPECT_GT(age3 - age0, 2000.0);
   EXPECT_LT(age3 - age0, 4000.0);
-  // Input-to-force runs from the physical sample: the injected delay is in it.
+  // Input-to-force and motion-to-photon run from the physical sample: the injected delay is in them.
   EXPECT_GT(slow.at("input_to_force_us").at("p50").get<double>(), 3000.0);
   EXPECT_LT(base.at("input_to_force_us").at("p50").get<double>(), 3000.0);
+  ASSERT_TRUE(slow.contains("receive_to_photon_us")) << slow.dump();
+  const double photon = slow.at("motion_to_photon_us").at("p50").get<double>();
+  const double received = slow.at("receive_to_photon_us").at("p50").get<double>();
+  EXPECT_NEAR(photon - received, slow.at("transport_delay_us").get<double>(), 0.1 * photon + 100.0);
+  EXPECT_EQ(slow.at("motion_to_photon_us").at("count"), slow.at("receive_to_photon_us").at("count"));
 }
 
 TEST(Latency, InjectedLatencyIsForTheSimulatedDeviceOnly) {

@@ -83,9 +83,18 @@ TEST(Faults, UnpluggedForceDeviceGetsZeroForceWithinOneTickAndReplugResumes) {
   EXPECT_GT(lost, 800u);
   EXPECT_GT(resumed_ok, 500u) << "replug resumes the device";
   // Rendering went on while the device was lost.
-  std::size_t frames_while_lost = 0;
-  for (const auto& f : r->frames_log) frames_while_lost += f.t_start_ns > t_unplug && f.t_start_ns < t_replug;
+  std::size_t frames_while_lost = 0, shown_lost = 0;
+  for (const auto& f : r->frames_log) {
+    const bool while_lost = f.t_start_ns > t_unplug + 50'000'000 && f.t_start_ns < t_replug;
+    frames_while_lost += while_lost;
+    shown_lost += while_lost && !f.device_ok;
+  }
   EXPECT_GT(frames_while_lost, 15u);
+  EXPECT_EQ(shown_lost, frames_while_lost) << "those frames show the device lost";
+  // They show no motion: motion-to-photon counts the other frames only, and stays a few frames
+  // long instead of growing with the second the device was away.
+  EXPECT_LE(r->motion_to_photon_ns.count() + frames_while_lost, r->frames);
+  EXPECT_LT(r->motion_to_photon_ns.quantile(0.99), 200e6);
   EXPECT_LE(r->max_force_n, r->max_force_limit_n);
 }
 

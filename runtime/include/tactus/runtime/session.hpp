@@ -92,6 +92,7 @@ struct FrameRecord {
   std::int64_t t_presented_ns;
   std::int64_t t_sample_ns;  // sample timestamp of the snapshot shown
   std::uint64_t snapshot_seq;
+  bool device_ok = true;  // the snapshot's device state was ok (else it shows no motion)
 };
 
 struct SessionReport {

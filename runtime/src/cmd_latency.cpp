@@ -25,6 +25,7 @@ struct LatencyFlags {
   bool vs_cyclictest = false;
   bool cyclictest_alone = false;
   double stall_render_ms = 0.0;
+  double overrun_haptic_ms = 0.0;
 };
 
 void row(const char* name, const Histogram& h, const char* budget, bool ok) {
@@ -55,6 +56,8 @@ int latency_command(const LatencyFlags& lf) {
   opts->record_ticks = true;
   opts->render_stall_ms = lf.stall_render_ms;
   opts->render_stall_at_s = f.duration_s / 2;
+  opts->haptic_overrun_ms = lf.overrun_haptic_ms;
+  opts->haptic_overrun_at_s = f.duration_s / 2;
   const auto& stop = runtime::install_stop_signals();
   Clock& clock = MonotonicClock::instance();
   auto devices = runtime::open_devices(device_choice(f, *scene), clock);
@@ -122,6 +125,11 @@ int latency_command(const LatencyFlags& lf) {
               r.haptic_hz, static_cast<unsigned long long>(r.haptic.ticks), static_cast<unsigned long long>(r.haptic.missed),
               static_cast<unsigned long long>(r.haptic.overruns), r.render_hz, static_cast<unsigned long long>(r.frames),
               static_cast<unsigned long long>(r.dropped_frames));
+  std::printf("  safety: max force %.2f N (device limit %.2f N), %llu watchdog trips, %llu forces clamped, %llu "
+              "non-finite, %llu stale\n",
+              r.max_force_n, r.max_force_limit_n, static_cast<unsigned long long>(r.watchdog_trips),
+              static_cast<unsigned long long>(r.limiter_clamped), static_cast<unsigned long long>(r.limiter_nonfinite),
+              static_cast<unsigned long long>(r.limiter_stale));
   std::printf("  %-26s %9s %9s %9s %9s %10s %8s  %-16s\n", "µs", "p50", "p90", "p99", "p99.9", "max", "n", "budget");
   const double period_us = 1e6 / f.haptic_hz;
   row("haptic period error", r.haptic.period_error_ns, "p99 < period", r.haptic.period_error_ns.quantile(0.99) < period_us * 1000);
@@ -196,6 +204,9 @@ void add_latency_command(CLI::App& app, int& exit_code) {
   sub->add_option("--svg", flags->svg, "Histograms as SVG: period error (with cyclictest's), tick compute, input to force, motion to photon, frame time");
   sub->add_option("--stall-render", flags->stall_render_ms, "Fault: stall the render loop once for MS milliseconds, mid-run")
       ->check(CLI::Range(0.0, 10000.0));
+  sub->add_option("--overrun-haptic", flags->overrun_haptic_ms,
+                  "Fault: one haptic tick runs MS longer, mid-run (past the 5 ms watchdog its force is zeroed)")
+      ->check(CLI::Range(0.0, 1000.0));
   sub->add_flag("--vs-cyclictest", flags->vs_cyclictest,
                 "Run cyclictest (rt-tests) beside the loops and print its wake-up latency beside our period error");
   sub->add_flag("--cyclictest-alone", flags->cyclictest_alone,

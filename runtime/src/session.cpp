@@ -392,6 +392,10 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
   HapticPipeline hs(std::move(world).value(), devices.force, devices.mapping, clock, 1.0 / opt.haptic_hz,
                     opt.watchdog_ns, to_render, to_supervisor, opt.record_ticks ? &report.ticks : nullptr);
   hs.truth = devices.truth;
+  if (opt.haptic_overrun_ms > 0) {
+    hs.overrun_at_tick = static_cast<std::uint64_t>(std::llround(std::max(0.0, opt.haptic_overrun_at_s) * opt.haptic_hz));
+    hs.overrun_ns = static_cast<std::int64_t>(std::llround(opt.haptic_overrun_ms * 1e6));
+  }
   hs.glove = devices.glove;
   if (devices.glove && devices.finger_servos) {
     // Fingertip proxies only for a glove with servos (a scene's other gloves cost nothing here).

@@ -2,7 +2,10 @@
 // device, the render loop stalled, an overrunning tick. Each checks what a user would feel or see.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cstdio>
+#include <vector>
 #include <chrono>
 #include <thread>
 
@@ -107,8 +110,17 @@ TEST(Faults, GarbageFromTheDeviceIsRejectedWithoutAForceSpike) {
   ASSERT_TRUE(r.ok()) << r.error().message;
   auto* falcon = dynamic_cast<drivers::FalconDevice*>(fr.dev.force.get());
   ASSERT_NE(falcon, nullptr);
-  EXPECT_GT(falcon->stats().garbage_bytes + falcon->stats().bad_frames + falcon->stats().missed_replies, 0u)
-      << "the garbage was seen and counted";
+  EXPECT_GT(falcon->stats().garbage_bytes + falcon->stats().bad_frames, 0u) << "the garbage was seen and counted";
+  // No garbage became a position: every position the loop used is where the twin's grip really
+  // was (give or take the motion of a few milliseconds).
+  std::size_t compared = 0;
+  for (const auto& t : r->ticks) {
+    if (t.state != DeviceState::ok || t.true_device_m == Vec3{}) continue;
+    ++compared;
+    ASSERT_LT(norm(t.device_m - t.true_device_m), 0.005)
+        << "a position 5 mm off the truth at t=" << (t.t_wake_ns - fr.t_start_ns) / 1e6 << " ms";
+  }
+  EXPECT_GT(compared, 2000u);
   // A spike is force growing faster than the limiter's rate bound (dropping to zero is always safe).
   const double rate_limit = fr.dev.force->info().max_force_rate_n_per_s;
   for (std::size_t i = 1; i < r->ticks.size(); ++i) {
@@ -145,6 +157,53 @@ TEST(Faults, StalledRenderLoopDoesNotDisturbTheHapticLoop) {
   // Waiting on the render loop would show as a gap near the 500 ms stall; 100 ms leaves room for a
   // loaded machine or a sanitizer runtime without hiding that.
   EXPECT_LT(max_tick_gap, 100'000'000) << "a haptic tick waited for the render loop";
+  // The period error of the ticks due during the stall against those of the rest of the run (the
+  // same run, so the same machine): unchanged, up to the noise of a shared 2-core machine.
+  std::vector<double> during, outside;
+  for (const auto& t : r->ticks) {
+    if (t.t_deadline_ns <= 0 || t.t_wake_ns < fr.ns(0.3)) continue;  // start-up aside
+    const double late_us = static_cast<double>(t.t_wake_ns - t.t_deadline_ns) / 1e3;
+    (t.t_deadline_ns > fr.ns(1.0) && t.t_deadline_ns < fr.ns(1.5) ? during : outside).push_back(late_us);
+  }
+  ASSERT_GT(during.size(), 300u);
+  ASSERT_GT(outside.size(), 1000u);
+  auto p99 = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[static_cast<std::size_t>(0.99 * static_cast<double>(v.size() - 1))];
+  };
+  const double p99_during = p99(during), p99_outside = p99(outside);
+  std::printf("period error p99 during the render stall %.1f µs, outside %.1f µs\n", p99_during, p99_outside);
+  EXPECT_LT(p99_during, 2.0 * p99_outside + 250.0) << "the stalled render loop disturbed the haptic loop";
+}
+
+// End to end: one tick of the running session overruns by 8 ms (past the 5 ms watchdog) while the
+// hand presses into the sphere. That tick sends zero force, the loop skips the periods it missed
+// instead of catching up, and the force comes back through the limiter's ramp, never as a step.
+TEST(Faults, AnOverrunningTickInARunningSessionHasItsForceZeroed) {
+  FaultRun fr(3.0);
+  fr.opt.haptic_overrun_at_s = 2.0;
+  fr.opt.haptic_overrun_ms = 8.0;
+  auto r = fr.run([](FaultRun&) {});
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  const auto& ticks = r->ticks;
+  std::size_t at = ticks.size();
+  for (std::size_t i = 0; i < ticks.size() && at == ticks.size(); ++i)
+    if (ticks[i].t_force_ns - ticks[i].t_wake_ns > 7'000'000) at = i;
+  ASSERT_LT(at, ticks.size()) << "the injected overrun ran";
+  ASSERT_GT(at, 10u);
+  EXPECT_NEAR(static_cast<double>(ticks[at].t_wake_ns - fr.t_start_ns) / 1e9, 2.0, 0.1);
+  const double before = norm(ticks[at - 1].force_n);
+  ASSERT_GT(before, 0.2) << "the hand was pressing into the sphere";
+  EXPECT_EQ(ticks[at].force_n, (Vec3{})) << "the overrunning tick sent zero force";
+  EXPECT_GE(r->watchdog_trips, 1u);
+  EXPECT_GE(r->haptic.overruns, 1u);
+  EXPECT_GE(r->haptic.missed, 7u) << "the periods it ran over are skipped";
+  ASSERT_GT(ticks.size(), at + 50);
+  EXPECT_GE(ticks[at + 1].t_wake_ns - ticks[at].t_wake_ns, 8'000'000) << "no burst of catch-up ticks";
+  for (std::size_t k = at + 1; k <= at + 20; ++k)
+    EXPECT_LT(norm(ticks[k].force_n), 0.5 * before) << "ramping back in, tick +" << (k - at);
+  EXPECT_GT(norm(ticks[at + 50].force_n), 0.0) << "force comes back";
+  EXPECT_LE(r->max_force_n, r->max_force_limit_n);
 }
 
 // A device whose read takes longer than the watchdog budget (a stuck transfer).

@@ -49,6 +49,10 @@ struct HapticPipeline {
   TripleBuffer<Snapshot>& to_render;
   TripleBuffer<Snapshot>& to_supervisor;
   std::vector<TickRecord>* records;  // preallocated; never grows inside a tick
+  /// Fault injection: tick `overrun_at_tick` runs `overrun_ns` longer, between computing its force
+  /// and the watchdog's check (a stuck computation or transfer).
+  std::uint64_t overrun_at_tick = ~std::uint64_t{0};
+  std::int64_t overrun_ns = 0;
   std::function<Vec3()> truth;       // simulated devices only
   /// The glove, when attached: its single consumer is this thread (the pose goes to the render
   /// loop in the snapshot). With finger servos, the fingertip proxies drive them every tick.
@@ -87,6 +91,7 @@ struct HapticPipeline {
       // A lost or stale device gets no force; when it is back the force ramps in from zero.
       limiter.reset(wake_ns);
     }
+    if (index == overrun_at_tick) clock.sleep_until_ns(clock.now_ns() + overrun_ns);
     // Watchdog: a tick that has already run past its budget sends zero force rather than a force
     // computed for a position that is no longer where the hand is.
     if (clock.now_ns() - wake_ns > watchdog_ns) {

@@ -57,6 +57,10 @@ struct SessionOptions {
   /// it starts (tests and `tactus latency --stall-render`).
   double render_stall_at_s = 0.0;
   double render_stall_ms = 0.0;
+  /// Fault injection: one haptic tick, `haptic_overrun_at_s` after the loop starts, runs
+  /// `haptic_overrun_ms` longer (tests and `tactus latency --overrun-haptic`).
+  double haptic_overrun_at_s = 0.0;
+  double haptic_overrun_ms = 0.0;
   /// Hold render_hz by trading LOD error and render resolution (render::AdaptiveController). Off:
   /// every frame at full resolution with the sub-pixel LOD budget.
   bool adaptive = true;

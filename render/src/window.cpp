@@ -183,6 +183,13 @@ void Window::poll_events() { glfwPollEvents(); }
 void Window::swap_buffers() noexcept { glfwSwapBuffers(impl_->window); }
 void Window::set_title(const std::string& title) { glfwSetWindowTitle(impl_->window, title.c_str()); }
 
+double Window::refresh_hz() const noexcept {
+  GLFWmonitor* m = glfwGetWindowMonitor(impl_->window);
+  if (m == nullptr) m = glfwGetPrimaryMonitor();
+  const GLFWvidmode* mode = m != nullptr ? glfwGetVideoMode(m) : nullptr;
+  return mode != nullptr && mode->refreshRate > 0 ? static_cast<double>(mode->refreshRate) : 0.0;
+}
+
 int Window::width() const noexcept {
   int w = 0, h = 0;
   glfwGetFramebufferSize(impl_->window, &w, &h);

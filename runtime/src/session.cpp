@@ -205,6 +205,9 @@ void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, Tr
   std::array<std::optional<render::RenderTarget>, kScaleSteps> reduced;  // per resolution step, made on first use
   std::uint64_t holding_frames = 0;
   std::int64_t last_start = -1;
+  const double refresh_hz = window ? window->refresh_hz() : 0.0;
+  const std::int64_t window_period_ns =
+      refresh_hz > 0 && refresh_hz < opt.render_hz ? static_cast<std::int64_t>(1e9 / refresh_hz) : period_ns;
   // The window's status (HUD and title), composed here from what this thread has: the newest
   // snapshot, its own frame count and clock. Rates are refreshed twice a second; a change of device
   // state shows at once (with the rates of the last refresh).
@@ -240,6 +243,14 @@ void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, Tr
       }
       window->update_camera(camera, 1.0 / opt.render_hz);
       if (auto s = window->shading_override()) renderer->set_shading(*s);
+      // A frame that starts more than 1.5 frame periods after the previous one dropped the
+      // periods in between (a missed vblank): the period is the display's where vsync paces it
+      // slower than render_hz.
+      if (last_start >= 0) {
+        const std::int64_t gap = clock.now_ns() - last_start;
+        if (gap > window_period_ns * 3 / 2)
+          res.dropped += static_cast<std::uint64_t>((gap + window_period_ns / 2) / window_period_ns - 1);
+      }
     } else {
       clock.sleep_until_ns(schedule.deadline_ns());
       const std::int64_t skipped = schedule.on_wake(clock.now_ns());

@@ -290,6 +290,30 @@ TEST_F(RunWindow, NoHudLeavesTheSceneAloneAndKeepsTheStatusInTheTitle) {
   std::filesystem::remove(log_path);
 }
 
+// In a window, frames the loop could not show count as dropped: a 400 ms render stall at 60 Hz is
+// about 24 frames that never reached the screen (headless counts them against its own schedule).
+TEST_F(RunWindow, AStalledWindowCountsTheFramesItDropped) {
+  const auto json = std::filesystem::temp_directory_path() / ("tactus_window_drops_" + std::to_string(::getpid()) + ".json");
+  const std::string log_path = json.string() + ".log";
+  const pid_t pid = spawn_tactus({"latency", "--sim", "--window", "--duration", "3", "--stall-render", "400", "--width",
+                                  "160", "--height", "120", "--json", json.string()},
+                                 log_path);
+  ASSERT_GT(pid, 0);
+  const int status = wait_for_exit(pid, std::chrono::seconds(60));
+  close_display();
+  ASSERT_EQ(status, 0) << read_text(log_path);
+  std::ifstream jf(json);
+  ASSERT_TRUE(jf.good()) << read_text(log_path);
+  const auto j = nlohmann::json::parse(jf);
+  EXPECT_EQ(j.at("display").get<std::string>(), "window");
+  const auto dropped = j.at("dropped_frames").get<std::uint64_t>();
+  EXPECT_GE(dropped, 20u) << "the frames of the 400 ms stall";
+  // Shown and dropped together are the 60 Hz periods of the run, not more.
+  EXPECT_LE(dropped + j.at("frames").get<std::uint64_t>(), 3u * 60u * 11u / 10u + 10u);
+  std::filesystem::remove(json);
+  std::filesystem::remove(log_path);
+}
+
 TEST_F(RunWindow, ClosingTheWindowEndsTheRunWithEveryFileComplete) {
 
   const auto out = std::filesystem::temp_directory_path() / ("tactus_run_close_" + std::to_string(::getpid()));

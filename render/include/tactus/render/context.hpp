@@ -72,6 +72,9 @@ class Window {
   /// Framebuffer size in pixels (follows resizes).
   [[nodiscard]] int width() const noexcept;
   [[nodiscard]] int height() const noexcept;
+  /// The refresh rate of the monitor the window is on (the primary one for a windowed window), Hz;
+  /// 0 when the display does not say.
+  [[nodiscard]] double refresh_hz() const noexcept;
   /// Binds the default framebuffer and sets the viewport to the whole window.
   void bind() noexcept;
   /// Applies the input gathered since the last call (drags, wheel, held keys) to `cam`.

@@ -26,6 +26,9 @@ int run_command(const SessionFlags& f, bool hud) {
   auto opts = session_options(f);
   if (!opts) return fail(opts.error().message);
   opts->hud = hud;
+  // The trace streams to its file while the run goes on (any length; complete on Ctrl-C).
+  opts->record_ticks = false;
+  opts->trace_path = f.trace;
   if (!f.out_dir.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(f.out_dir, ec);
@@ -57,9 +60,10 @@ int run_command(const SessionFlags& f, bool hud) {
   if (!json_path.empty()) {
     if (auto st = runtime::write_json_file(json_path, j); !st) return fail(st.error().message);
   }
-  if (!f.trace.empty()) {
-    if (auto st = runtime::write_tick_csv(f.trace, report->ticks); !st) return fail(st.error().message);
-  }
+  if (!report->trace_error.empty()) return fail(report->trace_error);
+  if (report->trace_refused > 0)
+    std::cerr << "tactus run: the trace writer fell behind: " << report->trace_refused << " ticks not in " << f.trace.string()
+              << "\n";
   if (!report->render_error.empty()) return fail("render: " + report->render_error);
   return 0;
 }

@@ -1,8 +1,11 @@
 #include "tactus/runtime/report.hpp"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <system_error>
+#include <utility>
 
 namespace tactus::runtime {
 
@@ -30,6 +33,7 @@ nlohmann::json session_json(const SessionReport& r) {
                    {"notes", r.grant.notes + (r.grant.notes.empty() || r.isolation.notes.empty() ? "" : "; ") +
                                  r.isolation.notes}};
   j["haptic_ticks"] = r.haptic.ticks;
+  if (r.trace_rows > 0 || r.trace_refused > 0) j["trace"] = {{"rows", r.trace_rows}, {"refused", r.trace_refused}};
   j["haptic_missed_periods"] = r.haptic.missed;
   j["haptic_overruns"] = r.haptic.overruns;
   auto put = [&](const char* key, const Histogram& h) {
@@ -66,7 +70,7 @@ Status write_file_atomically(const std::filesystem::path& path, const std::funct
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
   const std::string tmp = path.string() + ".tmp";
   std::FILE* f = std::fopen(tmp.c_str(), "w");
-  if (f == nullptr) return Error{path.string() + ": cannot write"};
+  if (f == nullptr) return Error{path.string() + ": cannot write: " + std::strerror(errno)};
   body(f);
   const bool ok = std::fflush(f) == 0 && std::ferror(f) == 0;
   std::fclose(f);
@@ -79,23 +83,58 @@ Status write_file_atomically(const std::filesystem::path& path, const std::funct
   return Ok{};
 }
 
+Result<TickCsvWriter> TickCsvWriter::open(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
+  const std::string tmp = path.string() + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  if (f == nullptr) return Error{path.string() + ": cannot write: " + std::strerror(errno)};
+  std::fputs("t,device_x,device_y,device_z,proxy_x,proxy_y,proxy_z,force_x,force_y,force_z,contacts,state,"
+             "input_to_force_us,late_us,tick_us\n",
+             f);
+  return TickCsvWriter(f, path);
+}
+
+TickCsvWriter::TickCsvWriter(TickCsvWriter&& o) noexcept
+    : f_(std::exchange(o.f_, nullptr)), path_(std::move(o.path_)), t0_(o.t0_), rows_(o.rows_) {}
+
+TickCsvWriter::~TickCsvWriter() {
+  if (f_ != nullptr) (void)close();
+}
+
+void TickCsvWriter::write(const TickRecord& r) {
+  if (f_ == nullptr) return;
+  if (t0_ < 0) t0_ = r.t_wake_ns;
+  std::fprintf(f_, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%u,%d,%.3f,",
+               static_cast<double>(r.t_wake_ns - t0_) * 1e-9, r.device_m.x, r.device_m.y, r.device_m.z, r.proxy_m.x,
+               r.proxy_m.y, r.proxy_m.z, r.force_n.x, r.force_n.y, r.force_n.z, r.contacts, static_cast<int>(r.state),
+               static_cast<double>(r.t_force_ns - r.t_sample_ns) * 1e-3);
+  if (r.t_deadline_ns > 0) std::fprintf(f_, "%.3f", static_cast<double>(r.t_wake_ns - r.t_deadline_ns) * 1e-3);
+  std::fprintf(f_, ",%.3f\n", static_cast<double>(r.t_force_ns - r.t_wake_ns) * 1e-3);
+  ++rows_;
+}
+
+Status TickCsvWriter::close() {
+  if (f_ == nullptr) return Error{path_.string() + ": already closed"};
+  const bool ok = std::fflush(f_) == 0 && std::ferror(f_) == 0;
+  std::fclose(f_);
+  f_ = nullptr;
+  const std::string tmp = path_.string() + ".tmp";
+  std::error_code ec;
+  if (!ok) {
+    std::filesystem::remove(tmp, ec);
+    return Error{path_.string() + ": write failed"};
+  }
+  std::filesystem::rename(tmp, path_, ec);
+  if (ec) return Error{path_.string() + ": " + ec.message()};
+  return Ok{};
+}
+
 Status write_tick_csv(const std::filesystem::path& path, const std::vector<TickRecord>& ticks) {
-  return write_file_atomically(path, [&](std::FILE* f) {
-    // late_us: how late the tick woke for its period's deadline (empty where not known); tick_us:
-    // from the wake-up to the force written.
-    std::fputs("t,device_x,device_y,device_z,proxy_x,proxy_y,proxy_z,force_x,force_y,force_z,contacts,state,"
-               "input_to_force_us,late_us,tick_us\n",
-               f);
-    const std::int64_t t0 = ticks.empty() ? 0 : ticks.front().t_wake_ns;
-    for (const auto& r : ticks) {
-      std::fprintf(f, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%u,%d,%.3f,",
-                   static_cast<double>(r.t_wake_ns - t0) * 1e-9, r.device_m.x, r.device_m.y, r.device_m.z,
-                   r.proxy_m.x, r.proxy_m.y, r.proxy_m.z, r.force_n.x, r.force_n.y, r.force_n.z, r.contacts,
-                   static_cast<int>(r.state), static_cast<double>(r.t_force_ns - r.t_sample_ns) * 1e-3);
-      if (r.t_deadline_ns > 0) std::fprintf(f, "%.3f", static_cast<double>(r.t_wake_ns - r.t_deadline_ns) * 1e-3);
-      std::fprintf(f, ",%.3f\n", static_cast<double>(r.t_force_ns - r.t_wake_ns) * 1e-3);
-    }
-  });
+  auto w = TickCsvWriter::open(path);
+  if (!w) return Error{w.error().message};
+  for (const auto& r : ticks) w->write(r);
+  return w->close();
 }
 
 Status write_json_file(const std::filesystem::path& path, const nlohmann::json& j) {

@@ -1,6 +1,7 @@
 #include "tactus/runtime/session.hpp"
 
 #include "tactus/runtime/haptic_pipeline.hpp"
+#include "tactus/runtime/report.hpp"
 
 #include <algorithm>
 #include <array>
@@ -14,6 +15,7 @@
 
 #include "tactus/core/periodic.hpp"
 #include "tactus/core/snapshot.hpp"
+#include "tactus/core/spsc_ring.hpp"
 #include "tactus/core/triple_buffer.hpp"
 #include "tactus/haptics/limiter.hpp"
 #include "tactus/haptics/world.hpp"
@@ -416,6 +418,22 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
     hs.finger_servos = devices.finger_servos;
   }
   const double proxy_radius = hs.world.proxy_radius_m();
+  // A streamed trace: opened before the loops start (a path that cannot be written fails the
+  // session here), fed through a ring of 32 s of ticks.
+  std::optional<TickCsvWriter> trace;
+  std::unique_ptr<SpscRing<TickRecord>> trace_ring;
+  if (!opt.trace_path.empty()) {
+    auto w = TickCsvWriter::open(opt.trace_path);
+    if (!w) return Error{w.error().message};
+    trace.emplace(std::move(w).value());
+    trace_ring = std::make_unique<SpscRing<TickRecord>>(15);
+    hs.stream = trace_ring.get();
+  }
+  auto drain_trace = [&] {
+    if (!trace) return;
+    TickRecord rec{};
+    while (trace_ring->pop(rec)) trace->write(rec);
+  };
 
   // A glove's driver reads it on its own I/O thread and publishes through its own triple buffer;
   // the haptic loop is that buffer's one reader and passes the pose on in its snapshots.
@@ -453,6 +471,7 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
   while (!stop.load(std::memory_order_acquire) && clock.now_ns() < end_ns &&
          !shared.window_closed.load(std::memory_order_acquire)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    drain_trace();
     const Snapshot& s = to_supervisor.read();
     const std::int64_t now = clock.now_ns();
     if ((s.device_state == DeviceState::lost || s.device_state == DeviceState::error) && devices.reconnect &&
@@ -466,6 +485,12 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
     }
   }
   haptic_thread.stop();
+  drain_trace();
+  if (trace) {
+    report.trace_rows = trace->rows();
+    report.trace_refused = hs.stream_refused;
+    if (auto st = trace->close(); !st) report.trace_error = st.error().message;
+  }
   // Leave the device with zero force.
   if (const DeviceState s = devices.force->state(); s == DeviceState::ok || s == DeviceState::stale)
     devices.force->write_force(Vec3{});

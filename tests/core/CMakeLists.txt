@@ -7,3 +7,4 @@ tactus_add_test(NAME core_tests SOURCES
 
 # The triple buffer under concurrent stress: labelled so the TSan job can pick it out.
 tactus_add_test(NAME triple_buffer_tests SOURCES triple_buffer_test.cpp LIBS tactus::core LABELS concurrency)
+tactus_add_test(NAME spsc_ring_tests SOURCES spsc_ring_test.cpp LIBS tactus::core LABELS concurrency)

@@ -86,6 +86,8 @@ TEST(HapticPipeline, FingertipProxiesAndGloveMakeNoHeapAllocation) {
 
 TEST(HapticPipeline, TicksMakeNoHeapAllocation) {
   Rig rig(4000);
+  SpscRing<TickRecord> stream(12);  // a streamed trace too (4096 ticks: none refused here)
+  rig.pipe->stream = &stream;
   // Warm up: first contact, first reset, first records.
   for (std::uint64_t i = 0; i < 200; ++i) rig.pipe->tick(rig.clock.now_ns(), i);
   const std::uint64_t before = heap_allocations();
@@ -95,6 +97,11 @@ TEST(HapticPipeline, TicksMakeNoHeapAllocation) {
   }
   EXPECT_EQ(heap_allocations() - before, 0u) << "a haptic tick allocated";
   EXPECT_EQ(rig.records.size(), 3200u);
+  EXPECT_EQ(rig.pipe->stream_refused, 0u);
+  TickRecord rec{};
+  std::uint64_t streamed = 0;
+  while (stream.pop(rec)) ++streamed;
+  EXPECT_EQ(streamed, 3200u);
   // The counter itself works: an allocation is seen.
   const std::uint64_t one_before = heap_allocations();
   auto* volatile p = new int(3);

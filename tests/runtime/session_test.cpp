@@ -6,7 +6,10 @@
 #include <pthread.h>
 #include <sched.h>
 
+#include <algorithm>
 #include <atomic>
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "tactus/runtime/devices.hpp"
@@ -101,6 +104,60 @@ TEST(Session, StopFlagEndsAnOpenEndedSession) {
   ASSERT_TRUE(r.ok());
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(15)) << "the stop flag ended the run";
   EXPECT_GT(r->haptic.ticks, 100u);
+}
+
+// `tactus run --trace`: the trace streams to its file while the session runs (nothing kept in
+// memory, so no length limit), one complete row per tick, renamed into place when it ends.
+TEST(Session, AStreamedTraceHasEveryTickWithoutKeepingThemInMemory) {
+  Clock& clock = MonotonicClock::instance();
+  auto dev = open_devices(DeviceChoice{}, clock);
+  ASSERT_TRUE(dev.ok());
+  const SessionDevices sd = dev->session_devices();
+  SessionOptions opt = test_support::headless_options(1.5);
+  const auto path = std::filesystem::temp_directory_path() / ("tactus_stream_" + std::to_string(::getpid()) + ".csv");
+  std::filesystem::remove(path);
+  opt.trace_path = path;
+  bool tmp_while_running = false;
+  opt.status_line = [&](const std::string&) {
+    tmp_while_running = tmp_while_running || std::filesystem::exists(path.string() + ".tmp");
+  };
+  std::atomic<bool> stop{false};
+  auto r = run_session(demo_scene(), sd, opt, clock, stop);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_TRUE(r->ticks.empty()) << "nothing kept in memory";
+  EXPECT_TRUE(r->trace_error.empty()) << r->trace_error;
+  EXPECT_EQ(r->trace_refused, 0u);
+  EXPECT_EQ(r->trace_rows, r->haptic.ticks);
+  EXPECT_TRUE(tmp_while_running) << "written while the session ran";
+  EXPECT_FALSE(std::filesystem::exists(path.string() + ".tmp"));
+  std::ifstream f(path);
+  std::string line, header;
+  std::getline(f, header);
+  const auto columns = std::count(header.begin(), header.end(), ',');
+  std::uint64_t rows = 0;
+  double last_t = -1.0;
+  while (std::getline(f, line)) {
+    ++rows;
+    ASSERT_EQ(std::count(line.begin(), line.end(), ','), columns) << line;
+    const double t = std::stod(line.substr(0, line.find(',')));
+    ASSERT_GT(t, last_t) << "in time order";
+    last_t = t;
+  }
+  EXPECT_EQ(rows, r->haptic.ticks);
+  std::filesystem::remove(path);
+}
+
+// A trace that cannot be written fails the session before its loops start, in one line.
+TEST(Session, AnUnwritableTraceFailsBeforeTheLoopsStart) {
+  Clock& clock = MonotonicClock::instance();
+  auto dev = open_devices(DeviceChoice{}, clock);
+  ASSERT_TRUE(dev.ok());
+  SessionOptions opt = test_support::headless_options(1.0);
+  opt.trace_path = "/proc/tactus-no-such-dir/trace.csv";
+  std::atomic<bool> stop{false};
+  auto r = run_session(demo_scene(), dev->session_devices(), opt, clock, stop);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message, "/proc/tactus-no-such-dir/trace.csv: cannot write: No such file or directory");
 }
 
 // --cpu N: once both loops run the session calls on_loops_started once, moves the process's other

@@ -15,6 +15,7 @@
 #include "tactus/core/clock.hpp"
 #include "tactus/core/device.hpp"
 #include "tactus/core/snapshot.hpp"
+#include "tactus/core/spsc_ring.hpp"
 #include "tactus/core/stats.hpp"
 #include "tactus/core/triple_buffer.hpp"
 #include "tactus/haptics/limiter.hpp"
@@ -49,6 +50,10 @@ struct HapticPipeline {
   TripleBuffer<Snapshot>& to_render;
   TripleBuffer<Snapshot>& to_supervisor;
   std::vector<TickRecord>* records;  // preallocated; never grows inside a tick
+  /// Where a streamed trace takes every tick (drained by the supervisor thread); a full ring
+  /// refuses the record and it is counted.
+  SpscRing<TickRecord>* stream = nullptr;
+  std::uint64_t stream_refused = 0;
   /// Fault injection: tick `overrun_at_tick` runs `overrun_ns` longer, between computing its force
   /// and the watchdog's check (a stuck computation or transfer).
   std::uint64_t overrun_at_tick = ~std::uint64_t{0};
@@ -139,7 +144,8 @@ struct HapticPipeline {
     to_supervisor.publish();
     // The force is out: refill the world's query caches ahead of the proxy for the next tick.
     if (usable) world.prepare_next_tick();
-    if (records && records->size() < records->capacity()) {
+    const bool keep = records && records->size() < records->capacity();
+    if (keep || stream) {
       // The truth comes from the simulated transport's state: only while this thread owns the
       // transport (a lost or failed device is being reconnected by the supervisor). The state is
       // read again, and only for a simulated device: this tick's own write may have lost it.
@@ -148,9 +154,10 @@ struct HapticPipeline {
         const DeviceState now_state = device->state();
         if (now_state != DeviceState::lost && now_state != DeviceState::error) truth_world = mapping.offset_m + truth();
       }
-      records->push_back(
-          TickRecord{wake_ns, sample.t_ns, t_force, device_world, out.proxy_m, force, out.contacts, state, truth_world,
-                     deadline_ns});
+      const TickRecord rec{wake_ns,   sample.t_ns,  t_force, device_world, out.proxy_m,
+                           force,     out.contacts, state,   truth_world,  deadline_ns};
+      if (keep) records->push_back(rec);
+      if (stream && !stream->push(rec)) ++stream_refused;
     }
   }
 };

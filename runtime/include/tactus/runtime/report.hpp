@@ -24,8 +24,33 @@ nlohmann::json session_json(const SessionReport& r);
 /// run interrupted half-way) never leaves a half-written file under the real name.
 [[nodiscard]] Status write_file_atomically(const std::filesystem::path& path, const std::function<void(std::FILE*)>& body);
 
-/// Per-tick trace: t_s,device_x,…,force_z,contacts,state,input_to_force_us (to a temporary name,
-/// then renamed).
+/// The per-tick CSV, written row by row as ticks come (a session streams its trace through it):
+/// to `PATH.tmp`, renamed to PATH by close(), so a reader never sees half a file under its name.
+/// Columns: t (s since the first row), device_x..z, proxy_x..z, force_x..z, contacts, state,
+/// input_to_force_us, late_us (wake-up past the period's deadline; empty where not known), tick_us.
+class TickCsvWriter {
+ public:
+  [[nodiscard]] static Result<TickCsvWriter> open(const std::filesystem::path& path);
+  TickCsvWriter(TickCsvWriter&& o) noexcept;
+  TickCsvWriter& operator=(TickCsvWriter&&) = delete;
+  TickCsvWriter(const TickCsvWriter&) = delete;
+  TickCsvWriter& operator=(const TickCsvWriter&) = delete;
+  ~TickCsvWriter();  // closes (keeps what was written) when close() was not called
+
+  void write(const TickRecord& r);
+  /// Flushes and renames into place.
+  [[nodiscard]] Status close();
+  [[nodiscard]] std::uint64_t rows() const noexcept { return rows_; }
+
+ private:
+  TickCsvWriter(std::FILE* f, std::filesystem::path path) : f_(f), path_(std::move(path)) {}
+  std::FILE* f_ = nullptr;
+  std::filesystem::path path_;
+  std::int64_t t0_ = -1;
+  std::uint64_t rows_ = 0;
+};
+
+/// Per-tick trace of recorded ticks (TickCsvWriter's columns).
 [[nodiscard]] Status write_tick_csv(const std::filesystem::path& path, const std::vector<TickRecord>& ticks);
 
 /// Writes JSON to a file: to a temporary name first, then renamed, so a reader never sees half.

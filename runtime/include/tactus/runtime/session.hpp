@@ -44,7 +44,11 @@ struct SessionOptions {
   std::filesystem::path out_dir;    // frame.png is written here when set
   bool keep_last_frame = true;
   std::int64_t watchdog_ns = 5'000'000;  // a tick running longer than this gets its force zeroed
-  bool record_ticks = false;        // keep a per-tick record (for --csv / traces)
+  bool record_ticks = false;        // keep a per-tick record in memory (for --csv / traces)
+  /// Stream a per-tick CSV here while the session runs (`tactus run --trace`): the supervisor
+  /// thread drains the haptic thread's ring into it every 5 ms, so a run of any length is traced
+  /// whole, and the file is complete (renamed into place) when the session ends, Ctrl-C included.
+  std::filesystem::path trace_path;
   std::function<void(const std::string&)> status_line;  // called ~2×/s with a human status line
   /// Called on the calling thread once both loops run (before a pinned haptic thread's CPU is
   /// cleared of the process's other threads): `tactus latency --vs-cyclictest` starts cyclictest
@@ -102,6 +106,9 @@ struct FrameRecord {
 struct SessionReport {
   RealtimeGrant grant;
   Isolation isolation;  // with a pinned haptic thread: the process's other threads moved off its CPU
+  std::uint64_t trace_rows = 0;     // rows the streamed trace got
+  std::uint64_t trace_refused = 0;  // ticks its ring had no room for (the writer fell behind)
+  std::string trace_error;          // the streamed trace could not be completed
   std::string cpu_latency = "not requested";  // the /dev/cpu_dma_latency request (CpuLatencyHold::state)
   PeriodicStats haptic;
   double haptic_hz = 0.0;

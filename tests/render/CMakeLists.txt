@@ -16,6 +16,7 @@ tactus_add_test(NAME render_gl_tests SOURCES
   image_gl_test.cpp
   offscreen_gl_test.cpp
   lod_gl_test.cpp
+  overlay_gl_test.cpp
   LIBS tactus::render PkgConfig::STB
   LABELS gl)
 

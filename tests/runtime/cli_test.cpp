@@ -269,6 +269,26 @@ TEST(Latency, EveryOutputIsWrittenCompleteAndAgreesWithTheReport) {
   ASSERT_GT(ticks, 1000u);
   ASSERT_GT(frames, 10u);
 
+  // The terminal: the environment header verified at run time, and the table against the budgets.
+  for (const char* line : {"  scheduling SCHED_", " | timer slack ", " | affinity ", " | mlockall ", "  kernel ",
+                           " | preemption ", " | clocksource ", "  isolated CPUs ", " | cpu_dma_latency ",
+                           "  safety: max force ", "haptic period error", "tick compute", "input to force",
+                           "motion to photon", "frame time", "end to end (input→force p99 + motion→photon p99)",
+                           "(budget < 100 ms)"})
+    EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
+  for (const char* row : {"haptic period error", "input to force", "motion to photon"}) {
+    const auto at = r.out.find(row);
+    ASSERT_NE(at, std::string::npos);
+    const std::string text = r.out.substr(at, r.out.find('\n', at) - at);
+    EXPECT_TRUE(text.size() > 3 && (text.substr(text.size() - 2) == "ok" || text.substr(text.size() - 4) == "OVER"))
+        << "a verdict against the budget: " << text;
+  }
+  const auto& env_json = j.at("environment");
+  for (const char* key : {"scheduling", "timer_slack_ns", "affinity", "memory_locked", "kernel", "preemption",
+                          "clocksource", "cpus", "isolated_cpus", "nohz_full_cpus"})
+    EXPECT_TRUE(env_json.contains(key)) << key;
+  EXPECT_EQ(env_json.at("scheduling"), j.at("scheduling")) << "the policy the haptic thread was granted";
+
   // CSV
   std::ifstream csv(dir / "l.csv");
   std::string line;
@@ -458,7 +478,7 @@ TEST(Slice, HeadlessRunWritesLitSphereAndNearKilohertzReport) {
   EXPECT_GT(j.at("frames").get<int>(), 30);
   const std::string sched = j.at("scheduling").get<std::string>();
   EXPECT_TRUE(sched.rfind("SCHED_FIFO:", 0) == 0 || sched == "SCHED_OTHER") << sched;
-  for (const char* key : {"haptic_period_error_us", "tick_compute_us", "frame_time_us", "motion_to_photon_us"}) {
+  for (const char* key : {"haptic_period_error_us", "tick_compute_us", "input_to_force_us", "frame_time_us", "motion_to_photon_us"}) {
     ASSERT_TRUE(j.contains(key)) << key;
     for (const char* f : {"p50", "p90", "p99", "p999", "max", "count"}) EXPECT_TRUE(j[key].contains(f)) << key << "." << f;
   }

@@ -247,6 +247,41 @@ std::vector<std::string> split(const std::string& line, char sep) {
   return out;
 }
 
+// `tactus latency` open-ended, stopped by Ctrl-C pressed three times (the later presses land while
+// it writes its files): it exits cleanly and every file it was asked for is complete.
+TEST(Latency, RepeatedCtrlCWhileItWritesLosesNothing) {
+  const auto dir = std::filesystem::temp_directory_path() / ("tactus_cli_sigint_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string cmd = std::string(TACTUS_EXE) + " latency --sim --duration 0 --width 32 --height 32 --json " +
+                          (dir / "l.json").string() + " --csv " + (dir / "l.csv").string() + " --trace-events " +
+                          (dir / "l.trace.json").string() + " --svg " + (dir / "l.svg").string() +
+                          " >/dev/null 2>&1 & p=$!; sleep 3; kill -INT $p; sleep 0.02; kill -INT $p; sleep 0.02; "
+                          "kill -INT $p; wait $p";
+  const int st = std::system(("sh -c '" + cmd + "'").c_str());
+  ASSERT_TRUE(WIFEXITED(st));
+  EXPECT_EQ(WEXITSTATUS(st), 0) << "a clean stop";
+  std::ifstream jf(dir / "l.json");
+  ASSERT_TRUE(jf.good());
+  const auto j = nlohmann::json::parse(jf);
+  const auto ticks = j.at("haptic_ticks").get<std::size_t>();
+  EXPECT_GT(ticks, 1000u);
+  std::ifstream csv(dir / "l.csv");
+  std::size_t lines = 0;
+  for (std::string line; std::getline(csv, line);) ++lines;
+  EXPECT_EQ(lines, ticks + 1) << "a header and every tick";
+  std::ifstream tf(dir / "l.trace.json");
+  const auto timeline = nlohmann::json::parse(tf, nullptr, false);
+  ASSERT_FALSE(timeline.is_discarded()) << "the timeline is whole";
+  EXPECT_GT(timeline.at("traceEvents").size(), ticks);
+  std::ifstream sf(dir / "l.svg");
+  const std::string svg((std::istreambuf_iterator<char>(sf)), {});
+  EXPECT_NE(svg.find("</svg>"), std::string::npos);
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    EXPECT_NE(e.path().extension(), ".tmp") << "a temporary file was left: " << e.path();
+  std::filesystem::remove_all(dir);
+}
+
 // Every output `tactus latency` is asked for, complete and consistent with the report: the per-tick
 // CSV (a row per tick, how late each woke and how long it took), the trace-event timeline (a
 // complete event per tick and per frame, as Perfetto / chrome://tracing read them) and the SVG (a

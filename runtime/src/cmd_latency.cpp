@@ -150,8 +150,9 @@ int latency_command(const LatencyFlags& lf) {
       std::printf("  vs cyclictest (%s, %s):\n", ct->command.c_str(),
                   lf.cyclictest_alone ? "alone, after the session" : "beside the loops");
       std::printf("  %-26s %9.1f %9.1f %9.1f %9.1f %10.1f\n", "cyclictest wake-up", c.p50, c.p90, c.p99, c.p999, c.max);
-      std::printf("  %-26s %9.1f %9.1f %9.1f %9.1f %10.1f   p99 ratio %.2f\n", "tactus period error", o.p50, o.p90, o.p99,
-                  o.p999, o.max, c.p99 > 0 ? o.p99 / c.p99 : 0.0);
+      const double ratio = c.p99 > 0 ? o.p99 / c.p99 : 0.0;
+      std::printf("  %-26s %9.1f %9.1f %9.1f %9.1f %10.1f   p99 ratio %.2f (goal <= 1.2) %s\n", "tactus period error",
+                  o.p50, o.p90, o.p99, o.p999, o.max, ratio, c.p99 > 0 && ratio <= 1.2 ? "ok" : "OVER");
     } else {
       std::printf("  cyclictest: %s\n", ct->error.c_str());
     }
@@ -176,6 +177,8 @@ int latency_command(const LatencyFlags& lf) {
       j["cyclictest_us"] = runtime::distribution_us(ct->latency_ns);
       j["cyclictest_run"] = lf.cyclictest_alone ? "alone after the session" : "beside the loops";
       j["cyclictest_command"] = ct->command;
+      const double c99 = ct->latency_ns.quantile(0.99);
+      if (c99 > 0) j["period_error_p99_vs_cyclictest"] = r.haptic.period_error_ns.quantile(0.99) / c99;
     }
     if (auto st = runtime::write_json_file(f.json, j); !st) return fail(st.error().message);
   }

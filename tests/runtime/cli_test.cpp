@@ -213,12 +213,15 @@ TEST(Latency, VsCyclictestRunsItBesideTheLoopsAndStopsItWhenTheyEnd) {
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("-l1000 -h10000, beside the loops"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("p99 ratio"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(goal <= 1.2)"), std::string::npos) << r.out;
   EXPECT_TRUE(std::filesystem::exists(dir / "interrupted")) << "stopped when the session ended";
   EXPECT_EQ(read_args(), "-q -m -t1 -p80 -i1000 -l1000 -h10000");
   nlohmann::json j = read_json();
   EXPECT_EQ(j.value("cyclictest_run", ""), "beside the loops") << j.dump();
   EXPECT_EQ(j["cyclictest_us"].value("count", 0), 6) << j.dump();
   EXPECT_NEAR(j["cyclictest_us"].value("max", 0.0), 12345.0, 1.0);
+  EXPECT_NEAR(j.value("period_error_p99_vs_cyclictest", 0.0),
+              j["haptic_period_error_us"].value("p99", 0.0) / j["cyclictest_us"].value("p99", 1.0), 0.02);
 
   std::filesystem::remove(dir / "interrupted");
   r = run(args + " --cyclictest-alone --haptic-hz 500", env + " FAKE_CT_EXIT_AFTER_MS=200");

@@ -186,11 +186,12 @@ TEST(Faults, AnOverrunningTickInARunningSessionHasItsForceZeroed) {
   auto r = fr.run([](FaultRun&) {});
   ASSERT_TRUE(r.ok()) << r.error().message;
   const auto& ticks = r->ticks;
+  // The injected tick: the first to run over 7 ms near 2 s (a sanitizer build's first ticks can be
+  // slow too; they are not the fault).
   std::size_t at = ticks.size();
   for (std::size_t i = 0; i < ticks.size() && at == ticks.size(); ++i)
-    if (ticks[i].t_force_ns - ticks[i].t_wake_ns > 7'000'000) at = i;
+    if (ticks[i].t_wake_ns > fr.ns(1.8) && ticks[i].t_force_ns - ticks[i].t_wake_ns > 7'000'000) at = i;
   ASSERT_LT(at, ticks.size()) << "the injected overrun ran";
-  ASSERT_GT(at, 10u);
   EXPECT_NEAR(static_cast<double>(ticks[at].t_wake_ns - fr.t_start_ns) / 1e9, 2.0, 0.1);
   const double before = norm(ticks[at - 1].force_n);
   ASSERT_GT(before, 0.2) << "the hand was pressing into the sphere";

@@ -58,9 +58,17 @@ int latency_command(const LatencyFlags& lf) {
   opts->render_stall_at_s = f.duration_s / 2;
   opts->haptic_overrun_ms = lf.overrun_haptic_ms;
   opts->haptic_overrun_at_s = f.duration_s / 2;
+  // The faults are placed mid-run; the overrun only on the simulated device (a real one would keep
+  // its last force while the tick overruns).
+  if ((lf.stall_render_ms > 0 || lf.overrun_haptic_ms > 0) && f.duration_s <= 0)
+    return fail("--stall-render and --overrun-haptic need --duration (they happen half-way through)");
+  if (!f.trace.empty()) opts->trace_path = f.trace;
   const auto& stop = runtime::install_stop_signals();
   Clock& clock = MonotonicClock::instance();
-  auto devices = runtime::open_devices(device_choice(f, *scene), clock);
+  const runtime::DeviceChoice choice = device_choice(f, *scene);
+  if (lf.overrun_haptic_ms > 0 && choice.force != "sim")
+    return fail("--overrun-haptic applies to the simulated device only (the force device is " + choice.force + ")");
+  auto devices = runtime::open_devices(choice, clock);
   if (!devices) return fail(devices.error().message);
   const runtime::SessionDevices sd = devices->session_devices();
   // cyclictest beside the loops: it starts once both run, at the haptic loop's rate and
@@ -208,8 +216,9 @@ void add_latency_command(CLI::App& app, int& exit_code) {
   sub->add_option("--stall-render", flags->stall_render_ms, "Fault: stall the render loop once for MS milliseconds, mid-run")
       ->check(CLI::Range(0.0, 10000.0));
   sub->add_option("--overrun-haptic", flags->overrun_haptic_ms,
-                  "Fault: one haptic tick runs MS longer, mid-run (past the 5 ms watchdog its force is zeroed)")
-      ->check(CLI::Range(0.0, 1000.0));
+                  "Fault: one haptic tick runs MS longer, mid-run, simulated device only (past the 5 ms watchdog its "
+                  "force is zeroed)")
+      ->check(CLI::Range(0.0, 100.0));
   sub->add_flag("--vs-cyclictest", flags->vs_cyclictest,
                 "Run cyclictest (rt-tests) beside the loops and print its wake-up latency beside our period error");
   sub->add_flag("--cyclictest-alone", flags->cyclictest_alone,

@@ -126,7 +126,7 @@ Status TickCsvWriter::close() {
     return Error{path_.string() + ": write failed"};
   }
   std::filesystem::rename(tmp, path_, ec);
-  if (ec) return Error{path_.string() + ": " + ec.message()};
+  if (ec) return Error{path_.string() + ": " + ec.message() + " (the trace is in " + tmp + ")"};
   return Ok{};
 }
 

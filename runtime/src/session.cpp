@@ -406,7 +406,7 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
                     opt.watchdog_ns, to_render, to_supervisor, opt.record_ticks ? &report.ticks : nullptr);
   hs.truth = devices.truth;
   if (opt.haptic_overrun_ms > 0) {
-    hs.overrun_at_tick = static_cast<std::uint64_t>(std::llround(std::max(0.0, opt.haptic_overrun_at_s) * opt.haptic_hz));
+    hs.overrun_after_ns = static_cast<std::int64_t>(std::llround(std::max(0.0, opt.haptic_overrun_at_s) * 1e9));
     hs.overrun_ns = static_cast<std::int64_t>(std::llround(opt.haptic_overrun_ms * 1e6));
   }
   hs.glove = devices.glove;
@@ -485,15 +485,15 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
     }
   }
   haptic_thread.stop();
+  // Leave the device with zero force, before anything else (the trace's backlog can wait).
+  if (const DeviceState s = devices.force->state(); s == DeviceState::ok || s == DeviceState::stale)
+    devices.force->write_force(Vec3{});
   drain_trace();
   if (trace) {
     report.trace_rows = trace->rows();
     report.trace_refused = hs.stream_refused;
     if (auto st = trace->close(); !st) report.trace_error = st.error().message;
   }
-  // Leave the device with zero force.
-  if (const DeviceState s = devices.force->state(); s == DeviceState::ok || s == DeviceState::stale)
-    devices.force->write_force(Vec3{});
   shared.stop.store(true, std::memory_order_release);
   render_thread.join();
   restore_other_threads(report.isolation);

@@ -185,6 +185,10 @@ TEST(Latency, RecoversAnInjectedThreeMillisecondsWithinFiftyMicroseconds) {
 TEST(Latency, InjectedLatencyIsForTheSimulatedDeviceOnly) {
   expect_one_line_error("latency --device falcon --inject-latency 3 --duration 1", "simulated device only");
   expect_one_line_error("latency --sim --inject-latency -1 --duration 1", "inject-latency");
+  expect_one_line_error("latency --device falcon --overrun-haptic 8 --duration 1",
+                        "--overrun-haptic applies to the simulated device only (the force device is falcon)");
+  expect_one_line_error("latency --sim --overrun-haptic 8 --duration 0", "need --duration");
+  expect_one_line_error("latency --sim --overrun-haptic 500 --duration 1", "overrun-haptic");
 }
 
 // --vs-cyclictest runs cyclictest beside the loops (a stand-in speaking its format, first on PATH):
@@ -360,7 +364,7 @@ TEST(Latency, EveryOutputIsWrittenCompleteAndAgreesWithTheReport) {
   ASSERT_TRUE(tf.good());
   const auto trace = nlohmann::json::parse(tf);
   EXPECT_EQ(trace.value("displayTimeUnit", ""), "ns");
-  std::size_t tick_events = 0, frame_events = 0, names = 0;
+  std::size_t tick_events = 0, frame_events = 0, names = 0, frames_with_m2p = 0;
   double last_ts = -1.0;
   for (const auto& e : trace.at("traceEvents")) {
     const std::string ph = e.at("ph").get<std::string>();
@@ -379,17 +383,20 @@ TEST(Latency, EveryOutputIsWrittenCompleteAndAgreesWithTheReport) {
     } else if (e.at("name") == "frame") {
       ++frame_events;
       const auto& args = e.at("args");
-      if (args.at("snapshot").get<int>() > 0) {
+      if (args.at("snapshot").get<int>() == 0) {
+        EXPECT_FALSE(args.contains("motion_to_photon_us")) << "no sample shown yet: " << e.dump();
+      } else if (args.contains("motion_to_photon_us")) {  // absent while the device is not ok
+        ++frames_with_m2p;
         EXPECT_GT(args.at("motion_to_photon_us").get<double>(), 0.0) << e.dump();
         EXPECT_LT(args.at("motion_to_photon_us").get<double>(), 1e6) << e.dump();
-      } else {
-        EXPECT_FALSE(args.contains("motion_to_photon_us")) << "no sample shown yet: " << e.dump();
       }
     }
   }
   EXPECT_EQ(names, 2u) << "the haptic and render threads are named";
   EXPECT_EQ(tick_events, ticks);
   EXPECT_EQ(frame_events, frames);
+  EXPECT_EQ(frames_with_m2p, j.at("motion_to_photon_us").at("count").get<std::size_t>())
+      << "the frames the report's motion-to-photon counts";
 
   // SVG
   std::ifstream sf(dir / "l.svg");

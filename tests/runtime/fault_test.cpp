@@ -173,7 +173,9 @@ TEST(Faults, StalledRenderLoopDoesNotDisturbTheHapticLoop) {
   };
   const double p99_during = p99(during), p99_outside = p99(outside);
   std::printf("period error p99 during the render stall %.1f µs, outside %.1f µs\n", p99_during, p99_outside);
-  EXPECT_LT(p99_during, 2.0 * p99_outside + 250.0) << "the stalled render loop disturbed the haptic loop";
+  // (The bound leaves room for a burst of the other tests running beside this one; a haptic loop
+  // that waited on the render loop would be late by the stall's hundreds of milliseconds.)
+  EXPECT_LT(p99_during, 3.0 * p99_outside + 500.0) << "the stalled render loop disturbed the haptic loop";
 }
 
 // End to end: one tick of the running session overruns by 8 ms (past the 5 ms watchdog) while the

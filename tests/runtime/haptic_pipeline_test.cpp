@@ -148,7 +148,7 @@ TEST(HapticPipeline, UnpluggedDeviceGetsNoForceAndTheProxyFollowsTheLastSample) 
   EXPECT_EQ(rig.a.front().force_n, (Vec3{}));
 }
 
-// A device that stops answering (replies 100 ms late: stale after 5 ms) while it is pushing into the
+// A device that stops answering (replies 1 s late: stale after 5 ms) while it is pushing into the
 // sphere is commanded zero force: the resends that solicit its next reply carry no force either.
 TEST(HapticPipeline, AStaleDeviceIsCommandedZeroForce) {
   Rig rig;
@@ -161,7 +161,7 @@ TEST(HapticPipeline, AStaleDeviceIsCommandedZeroForce) {
   ASSERT_NE(rig.dev.twin, nullptr);
   ASSERT_GT(pushing, 0.5) << "the scripted hand presses into the sphere";
   ASSERT_GT(norm(rig.dev.twin->motor_force_n()), 0.1);
-  rig.dev.twin->set_added_latency_ns(100'000'000);
+  rig.dev.twin->set_added_latency_ns(1'000'000'000);
   bool went_stale = false;
   for (std::uint64_t i = 2500; i < 2530; ++i) {
     rig.pipe->tick(rig.clock.now_ns(), i);

@@ -54,10 +54,13 @@ struct HapticPipeline {
   /// refuses the record and it is counted.
   SpscRing<TickRecord>* stream = nullptr;
   std::uint64_t stream_refused = 0;
-  /// Fault injection: tick `overrun_at_tick` runs `overrun_ns` longer, between computing its force
-  /// and the watchdog's check (a stuck computation or transfer).
-  std::uint64_t overrun_at_tick = ~std::uint64_t{0};
+  /// Fault injection: the first tick woken `overrun_after_ns` or more after the first tick runs
+  /// `overrun_ns` longer, between computing its force and the watchdog's check (a stuck
+  /// computation or transfer). Once.
+  std::int64_t overrun_after_ns = 0;
   std::int64_t overrun_ns = 0;
+  std::int64_t first_wake_ns = -1;
+  bool overran = false;
   std::function<Vec3()> truth;       // simulated devices only
   /// The glove, when attached: its single consumer is this thread (the pose goes to the render
   /// loop in the snapshot). With finger servos, the fingertip proxies drive them every tick.
@@ -96,7 +99,11 @@ struct HapticPipeline {
       // A lost or stale device gets no force; when it is back the force ramps in from zero.
       limiter.reset(wake_ns);
     }
-    if (index == overrun_at_tick) clock.sleep_until_ns(clock.now_ns() + overrun_ns);
+    if (first_wake_ns < 0) first_wake_ns = wake_ns;
+    if (overrun_ns > 0 && !overran && wake_ns - first_wake_ns >= overrun_after_ns) {
+      overran = true;
+      clock.sleep_until_ns(clock.now_ns() + overrun_ns);
+    }
     // Watchdog: a tick that has already run past its budget sends zero force rather than a force
     // computed for a position that is no longer where the hand is.
     if (clock.now_ns() - wake_ns > watchdog_ns) {

@@ -65,34 +65,48 @@ nlohmann::json session_json(const SessionReport& r) {
   return j;
 }
 
-Status write_file_atomically(const std::filesystem::path& path, const std::function<void(std::FILE*)>& body) {
+namespace {
+
+/// The temporary file a write goes to first (PATH.tmp, its folder made if need be).
+Result<std::FILE*> open_temporary(const std::filesystem::path& path) {
   std::error_code ec;
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
-  const std::string tmp = path.string() + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  std::FILE* f = std::fopen((path.string() + ".tmp").c_str(), "w");
   if (f == nullptr) return Error{path.string() + ": cannot write: " + std::strerror(errno)};
-  body(f);
+  return f;
+}
+
+/// Flushes and closes `f`, then renames PATH.tmp into place (removed if the write failed).
+Status commit_temporary(std::FILE* f, const std::filesystem::path& path) {
   const bool ok = std::fflush(f) == 0 && std::ferror(f) == 0;
   std::fclose(f);
+  const std::string tmp = path.string() + ".tmp";
+  std::error_code ec;
   if (!ok) {
     std::filesystem::remove(tmp, ec);
     return Error{path.string() + ": write failed"};
   }
   std::filesystem::rename(tmp, path, ec);
-  if (ec) return Error{path.string() + ": " + ec.message()};
+  if (ec) return Error{path.string() + ": " + ec.message() + " (what was written is in " + tmp + ")"};
   return Ok{};
 }
 
+}  // namespace
+
+Status write_file_atomically(const std::filesystem::path& path, const std::function<void(std::FILE*)>& body) {
+  auto f = open_temporary(path);
+  if (!f) return Error{f.error().message};
+  body(*f);
+  return commit_temporary(*f, path);
+}
+
 Result<TickCsvWriter> TickCsvWriter::open(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
-  const std::string tmp = path.string() + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "w");
-  if (f == nullptr) return Error{path.string() + ": cannot write: " + std::strerror(errno)};
+  auto f = open_temporary(path);
+  if (!f) return Error{f.error().message};
   std::fputs("t,device_x,device_y,device_z,proxy_x,proxy_y,proxy_z,force_x,force_y,force_z,contacts,state,"
              "input_to_force_us,late_us,tick_us\n",
-             f);
-  return TickCsvWriter(f, path);
+             *f);
+  return TickCsvWriter(*f, path);
 }
 
 TickCsvWriter::TickCsvWriter(TickCsvWriter&& o) noexcept
@@ -116,18 +130,7 @@ void TickCsvWriter::write(const TickRecord& r) {
 
 Status TickCsvWriter::close() {
   if (f_ == nullptr) return Error{path_.string() + ": already closed"};
-  const bool ok = std::fflush(f_) == 0 && std::ferror(f_) == 0;
-  std::fclose(f_);
-  f_ = nullptr;
-  const std::string tmp = path_.string() + ".tmp";
-  std::error_code ec;
-  if (!ok) {
-    std::filesystem::remove(tmp, ec);
-    return Error{path_.string() + ": write failed"};
-  }
-  std::filesystem::rename(tmp, path_, ec);
-  if (ec) return Error{path_.string() + ": " + ec.message() + " (the trace is in " + tmp + ")"};
-  return Ok{};
+  return commit_temporary(std::exchange(f_, nullptr), path_);
 }
 
 Status write_tick_csv(const std::filesystem::path& path, const std::vector<TickRecord>& ticks) {

@@ -99,10 +99,12 @@ struct HapticPipeline {
       // A lost or stale device gets no force; when it is back the force ramps in from zero.
       limiter.reset(wake_ns);
     }
-    if (first_wake_ns < 0) first_wake_ns = wake_ns;
-    if (overrun_ns > 0 && !overran && wake_ns - first_wake_ns >= overrun_after_ns) {
-      overran = true;
-      clock.sleep_until_ns(clock.now_ns() + overrun_ns);
+    if (overrun_ns > 0 && !overran) {  // fault injection only
+      if (first_wake_ns < 0) first_wake_ns = wake_ns;
+      if (wake_ns - first_wake_ns >= overrun_after_ns) {
+        overran = true;
+        clock.sleep_until_ns(clock.now_ns() + overrun_ns);
+      }
     }
     // Watchdog: a tick that has already run past its budget sends zero force rather than a force
     // computed for a position that is no longer where the hand is.

@@ -26,6 +26,7 @@ struct LatencyFlags {
   bool cyclictest_alone = false;
   double stall_render_ms = 0.0;
   double overrun_haptic_ms = 0.0;
+  double keep_ticks_s = 600.0;
 };
 
 void row(const char* name, const Histogram& h, const char* budget, bool ok) {
@@ -62,7 +63,12 @@ int latency_command(const LatencyFlags& lf) {
   // its last force while the tick overruns).
   if ((lf.stall_render_ms > 0 || lf.overrun_haptic_ms > 0) && f.duration_s <= 0)
     return fail("--stall-render and --overrun-haptic need --duration (they happen half-way through)");
-  if (!f.trace.empty()) opts->trace_path = f.trace;
+  // --csv is the per-tick trace, streamed while the loops run (a run of any length is written
+  // whole); --trace names the same file.
+  if (!lf.csv.empty() && !f.trace.empty() && lf.csv != f.trace)
+    return fail("--csv and --trace both name the per-tick CSV: give one");
+  opts->trace_path = lf.csv.empty() ? f.trace : lf.csv;
+  opts->tick_log_s = lf.keep_ticks_s;
   const auto& stop = runtime::install_stop_signals();
   Clock& clock = MonotonicClock::instance();
   const runtime::DeviceChoice choice = device_choice(f, *scene);
@@ -83,35 +89,18 @@ int latency_command(const LatencyFlags& lf) {
   if (!report) return fail(report.error().message);
   runtime::SessionReport& r = *report;
 
-  // Samples are stamped when their bytes reach the host; a simulated device's ground truth tells
-  // how old they already were then (the transport delay: the true trajectory against the decoded
-  // positions at their arrival stamps). The input-to-force distribution then runs from the
-  // physical sample, and the age at force time is measured by the same alignment at t_force.
-  // Motion-to-photon likewise runs from the physical sample.
+  // Input-to-force and motion-to-photon of a simulated device run from the physical sample (its
+  // ground truth tells how old a sample already was when it reached the host); the loop's own,
+  // from the arrival stamps, stay in the JSON as receive_to_*.
   Histogram driver_input_to_force = r.input_to_force_ns, driver_motion_to_photon = r.motion_to_photon_ns;
-  std::optional<double> transport_delay_ns, age_at_force_ns;
-  if (sd.truth) {
-    age_at_force_ns = runtime::motion_aligned_delay_ns(r.ticks, runtime::AlignAt::force);
-    if (auto d = runtime::motion_aligned_delay_ns(r.ticks, runtime::AlignAt::sample)) {
-      transport_delay_ns = std::max(0.0, *d);
-      const auto delay = static_cast<std::int64_t>(std::llround(*transport_delay_ns));
-      // Each sample once, at the tick that used it first (as the loop's own histogram counts it).
-      Histogram to_force;
-      std::int64_t previous_sample = -1;
-      for (const auto& t : r.ticks) {
-        const bool fresh = t.t_sample_ns != previous_sample;
-        previous_sample = t.t_sample_ns;
-        if (fresh && t.state == DeviceState::ok && t.t_sample_ns > 0 && t.t_force_ns - t.t_sample_ns < 1'000'000'000)
-          to_force.record(t.t_force_ns - t.t_sample_ns + delay);
-      }
-      r.input_to_force_ns = to_force;
-      Histogram to_photon;
-      for (const auto& fr : r.frames_log)
-        if (fr.snapshot_seq > 0 && fr.device_ok) to_photon.record(fr.t_presented_ns - fr.t_sample_ns + delay);
-      // The frame log holds the first frames of a very long run only; then the loop's own stays.
-      if (to_photon.count() == r.motion_to_photon_ns.count()) r.motion_to_photon_ns = to_photon;
-    }
+  const runtime::PhysicalLatency physical = sd.truth ? runtime::physical_sample_latency(r) : runtime::PhysicalLatency{};
+  if (physical.transport_delay_ns) {
+    r.input_to_force_ns = physical.input_to_force_ns;
+    r.motion_to_photon_ns = physical.motion_to_photon_ns;
   }
+  const std::optional<double>& transport_delay_ns = physical.transport_delay_ns;
+  const std::optional<double>& age_at_force_ns = physical.age_at_force_ns;
+  const bool log_complete = r.ticks.size() == r.haptic.ticks;
   const runtime::Environment env = runtime::read_environment(r.grant);
   if (lf.cyclictest_alone && !stop.load()) ct = runtime::run_cyclictest(std::max(1.0, f.duration_s), ct_interval_us, f.priority);
 
@@ -149,6 +138,10 @@ int latency_command(const LatencyFlags& lf) {
   const double e2e_p99 = (r.input_to_force_ns.quantile(0.99) + r.motion_to_photon_ns.quantile(0.99)) / 1e6;
   std::printf("  end to end (input→force p99 + motion→photon p99) %.2f ms (budget < 100 ms) %s\n", e2e_p99,
               e2e_p99 < 100 ? "ok" : "OVER");
+  if (!log_complete)
+    std::printf("  tick log: the first %.0f s (%zu of %llu ticks) for the transport-delay alignment and "
+                "--trace-events; the table and --csv cover the whole run\n",
+                lf.keep_ticks_s, r.ticks.size(), static_cast<unsigned long long>(r.haptic.ticks));
   if (transport_delay_ns)
     std::printf("  transport delay of the simulated device (motion-aligned): %.1f µs; sample age at force %.1f µs\n",
                 *transport_delay_ns / 1e3, age_at_force_ns ? *age_at_force_ns / 1e3 : 0.0);
@@ -176,6 +169,8 @@ int latency_command(const LatencyFlags& lf) {
                         {"isolated_cpus", env.isolated_cpus}, {"nohz_full_cpus", env.nohz_full_cpus},
                         {"pinning_note", env.pinning_note}};
     j["injected_latency_us"] = f.inject_latency_ms * 1000.0;
+    j["tick_log"] = {{"ticks", r.ticks.size()}, {"frames", r.frames_log.size()}, {"complete", log_complete},
+                     {"keep_s", lf.keep_ticks_s}};
     if (transport_delay_ns) j["transport_delay_us"] = *transport_delay_ns / 1e3;
     if (age_at_force_ns) j["sample_age_at_force_us"] = *age_at_force_ns / 1e3;
     if (driver_input_to_force.count()) j["receive_to_force_us"] = runtime::distribution_us(driver_input_to_force);
@@ -190,9 +185,10 @@ int latency_command(const LatencyFlags& lf) {
     }
     if (auto st = runtime::write_json_file(f.json, j); !st) return fail(st.error().message);
   }
-  if (!lf.csv.empty()) {
-    if (auto st = runtime::write_tick_csv(lf.csv, r.ticks); !st) return fail(st.error().message);
-  }
+  if (!r.trace_error.empty()) return fail(r.trace_error);
+  if (r.trace_refused > 0)
+    std::cerr << "tactus latency: the trace writer fell behind: " << r.trace_refused << " ticks not in "
+              << opts->trace_path.string() << "\n";
   if (!lf.trace_events.empty()) {
     if (auto st = runtime::write_trace_events(lf.trace_events, r); !st) return fail(st.error().message);
   }
@@ -210,7 +206,11 @@ void add_latency_command(CLI::App& app, int& exit_code) {
   auto flags = std::make_shared<LatencyFlags>();
   auto* sub = app.add_subcommand("latency", "Loop rates, jitter, input-to-force and motion-to-photon latency");
   add_session_flags(*sub, flags->session, 5.0);
-  sub->add_option("--csv", flags->csv, "Per-tick samples as CSV");
+  sub->add_option("--csv", flags->csv, "Per-tick samples as CSV, streamed while the loops run (the same file as --trace)");
+  sub->add_option("--keep-ticks", flags->keep_ticks_s,
+                  "Seconds of ticks and frames kept in memory for the transport-delay alignment and "
+                  "--trace-events (the table and --csv cover the whole run)")
+      ->check(CLI::Range(1.0, 86400.0));
   sub->add_option("--trace-events", flags->trace_events, "Timeline as trace-event JSON (Perfetto, chrome://tracing)");
   sub->add_option("--svg", flags->svg, "Histograms as SVG: period error (with cyclictest's), tick compute, input to force, motion to photon, frame time");
   sub->add_option("--stall-render", flags->stall_render_ms, "Fault: stall the render loop once for MS milliseconds, mid-run")

@@ -216,6 +216,38 @@ std::optional<double> motion_aligned_delay_ns(const std::vector<TickRecord>& tic
   return (lo + hi) / 2.0;
 }
 
+PhysicalLatency physical_sample_latency(const SessionReport& r) {
+  PhysicalLatency out;
+  const auto d = motion_aligned_delay_ns(r.ticks, AlignAt::sample);
+  if (!d) return out;
+  out.age_at_force_ns = motion_aligned_delay_ns(r.ticks, AlignAt::force);
+  out.transport_delay_ns = std::max(0.0, *d);
+  const auto delay = static_cast<std::int64_t>(std::llround(*out.transport_delay_ns));
+  // Each sample once, at the tick that used it first (as the loop's own histogram counts it).
+  Histogram to_force;
+  std::int64_t previous_sample = -1;
+  for (const auto& t : r.ticks) {
+    const bool fresh = t.t_sample_ns != previous_sample;
+    previous_sample = t.t_sample_ns;
+    if (fresh && t.state == DeviceState::ok && t.t_sample_ns > 0 && t.t_force_ns - t.t_sample_ns < 1'000'000'000)
+      to_force.record(t.t_force_ns - t.t_sample_ns + delay);
+  }
+  Histogram to_photon;
+  for (const auto& fr : r.frames_log)
+    if (fr.snapshot_seq > 0 && fr.device_ok) to_photon.record(fr.t_presented_ns - fr.t_sample_ns + delay);
+  // The logs held every tick and every frame the loops measured: the logged latencies. Else the
+  // loops' own distributions of the whole run, shifted.
+  out.from_log = r.ticks.size() == r.haptic.ticks && to_photon.count() == r.motion_to_photon_ns.count();
+  if (out.from_log) {
+    out.input_to_force_ns = to_force;
+    out.motion_to_photon_ns = to_photon;
+  } else {
+    out.input_to_force_ns = r.input_to_force_ns.shifted(delay);
+    out.motion_to_photon_ns = r.motion_to_photon_ns.shifted(delay);
+  }
+  return out;
+}
+
 namespace {
 
 /// Parses cyclictest's histogram: "BUCKET_US COUNT" lines; '#' lines are comments, among them

@@ -133,13 +133,6 @@ Status TickCsvWriter::close() {
   return commit_temporary(std::exchange(f_, nullptr), path_);
 }
 
-Status write_tick_csv(const std::filesystem::path& path, const std::vector<TickRecord>& ticks) {
-  auto w = TickCsvWriter::open(path);
-  if (!w) return Error{w.error().message};
-  for (const auto& r : ticks) w->write(r);
-  return w->close();
-}
-
 Status write_json_file(const std::filesystem::path& path, const nlohmann::json& j) {
   return write_file_atomically(path, [&](std::FILE* f) {
     const std::string text = j.dump(2) + "\n";

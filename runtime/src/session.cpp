@@ -28,6 +28,14 @@
 namespace tactus::runtime {
 namespace {
 
+/// Records kept of a loop running `per_s` times a second: the first `tick_log_s` seconds, no
+/// more than the run's duration with room for its end.
+std::size_t log_capacity(const SessionOptions& opt, double per_s) {
+  double seconds = opt.tick_log_s;
+  if (opt.duration_s > 0) seconds = std::min(seconds, opt.duration_s * 1.2 + 1.0);
+  return static_cast<std::size_t>(std::ceil(seconds * per_s)) + 64;
+}
+
 const char* state_name_of(DeviceState s) {
   switch (s) {
     case DeviceState::ok: return "ok";
@@ -184,8 +192,7 @@ void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, Tr
   Camera camera = scene.camera;
   const auto period_ns = static_cast<std::int64_t>(1e9 / opt.render_hz);
   PeriodicSchedule schedule(clock.now_ns(), period_ns);
-  const double log_s = opt.duration_s > 0 ? opt.duration_s : 600.0;
-  const std::size_t max_log = opt.record_ticks ? static_cast<std::size_t>(log_s * opt.render_hz * 1.5 + 64) : 0;
+  const std::size_t max_log = opt.record_ticks ? log_capacity(opt, opt.render_hz * 1.5) : 0;
   res.log.reserve(max_log);
   std::int64_t first = -1, last = -1;
   HandPose hand;
@@ -389,6 +396,8 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
   if (devices.force == nullptr) return Error{"no force device"};
   if (!(opt.haptic_hz >= 100.0 && opt.haptic_hz <= 20000.0)) return Error{"haptic rate must be in [100, 20000] Hz"};
   if (!(opt.render_hz >= 1.0 && opt.render_hz <= 500.0)) return Error{"render rate must be in [1, 500] Hz"};
+  if (opt.record_ticks && !(opt.tick_log_s >= 1.0 && opt.tick_log_s <= 86400.0))
+    return Error{"the tick log must keep between 1 and 86400 s"};
 
   haptics::WorldOptions wo;
   wo.device = devices.force->info();
@@ -398,10 +407,8 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
 
   TripleBuffer<Snapshot> to_render, to_supervisor;
   SessionReport report;
-  // The trace is preallocated (a tick never allocates): the run's duration, or 10 minutes for an
-  // open-ended run; ticks past that are not recorded.
-  const double trace_s = opt.duration_s > 0 ? opt.duration_s : 600.0;
-  if (opt.record_ticks) report.ticks.reserve(static_cast<std::size_t>(trace_s * opt.haptic_hz * 1.2) + 1024);
+  // The tick log is preallocated (a tick never allocates): ticks past it are not recorded.
+  if (opt.record_ticks) report.ticks.reserve(log_capacity(opt, opt.haptic_hz));
   HapticPipeline hs(std::move(world).value(), devices.force, devices.mapping, clock, 1.0 / opt.haptic_hz,
                     opt.watchdog_ns, to_render, to_supervisor, opt.record_ticks ? &report.ticks : nullptr);
   hs.truth = devices.truth;

@@ -418,6 +418,62 @@ TEST(Latency, EveryOutputIsWrittenCompleteAndAgreesWithTheReport) {
   std::filesystem::remove_all(dir);
 }
 
+// A run longer than the ticks kept in memory (--keep-ticks 1 of a 3 s run, as a long soak test
+// keeps 10 minutes of hours): the CSV still has every tick (it is streamed), the latencies cover
+// the whole run — the loop's own distributions shifted by the transport delay measured over the
+// kept second — and the timeline holds the kept ticks, as the terminal says.
+TEST(Latency, ARunLongerThanItsTickLogIsMeasuredAndWrittenWhole) {
+  const auto dir = std::filesystem::temp_directory_path() / ("tactus_cli_keep_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const RunResult r = run("latency --sim --duration 3 --keep-ticks 1 --inject-latency 3 --width 32 --height 32 --json " +
+                          (dir / "l.json").string() + " --csv " + (dir / "l.csv").string() + " --trace-events " +
+                          (dir / "l.trace.json").string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("tick log: the first 1 s ("), std::string::npos) << r.out;
+  std::ifstream jf(dir / "l.json");
+  ASSERT_TRUE(jf.good());
+  const auto j = nlohmann::json::parse(jf);
+  const auto ticks = j.at("haptic_ticks").get<std::size_t>();
+  ASSERT_GT(ticks, 2500u);
+  const auto& log = j.at("tick_log");
+  EXPECT_FALSE(log.at("complete").get<bool>());
+  EXPECT_GE(log.at("ticks").get<std::size_t>(), 1000u);
+  EXPECT_LT(log.at("ticks").get<std::size_t>(), ticks / 2);
+
+  std::ifstream csv(dir / "l.csv");
+  std::size_t lines = 0;
+  for (std::string line; std::getline(csv, line);) ++lines;
+  EXPECT_EQ(lines, ticks + 1) << "a header and every tick of the run";
+
+  // The injected 3 ms is found over the kept second and is in every latency of the run.
+  ASSERT_TRUE(j.contains("transport_delay_us")) << j.dump();
+  const double delay = j.at("transport_delay_us").get<double>();
+  EXPECT_NEAR(delay, 3000.0, 50.0);
+  const auto& to_force = j.at("input_to_force_us");
+  const auto& received = j.at("receive_to_force_us");
+  EXPECT_EQ(to_force.at("count"), received.at("count")) << "the whole run, not the kept second";
+  EXPECT_GT(to_force.at("count").get<std::size_t>(), log.at("ticks").get<std::size_t>() * 3 / 2);
+  for (const char* q : {"p50", "p99"}) {
+    const double shifted = to_force.at(q).get<double>(), own = received.at(q).get<double>();
+    EXPECT_GE(shifted, own + delay - 1.0) << q;
+    EXPECT_LE(shifted, own + delay + shifted / 32.0 + 2.0) << q << ": within a bucket of each histogram";
+  }
+  EXPECT_EQ(j.at("motion_to_photon_us").at("count"), j.at("receive_to_photon_us").at("count"));
+  EXPECT_GT(j.at("motion_to_photon_us").at("count").get<std::size_t>(), log.at("frames").get<std::size_t>());
+
+  std::ifstream tf(dir / "l.trace.json");
+  const auto timeline = nlohmann::json::parse(tf, nullptr, false);
+  ASSERT_FALSE(timeline.is_discarded());
+  std::size_t tick_events = 0;
+  for (const auto& e : timeline.at("traceEvents")) tick_events += e.value("name", "") == "tick";
+  EXPECT_EQ(tick_events, log.at("ticks").get<std::size_t>()) << "the timeline holds the kept ticks";
+  std::filesystem::remove_all(dir);
+
+  expect_one_line_error("latency --sim --duration 1 --csv a.csv --trace b.csv", "--csv and --trace both name");
+  expect_one_line_error("latency --sim --duration 1 --keep-ticks 0.5", "keep-ticks");
+}
+
 // tactus replay as the contract says: offline, deterministic, one row per tick, the columns named.
 TEST(Replay, DeterministicTraceWithOneRowPerTickAndTheContractColumns) {
   const auto dir = std::filesystem::temp_directory_path() / ("tactus_replay_" + std::to_string(::getpid()));

@@ -44,6 +44,27 @@ void Histogram::merge(const Histogram& o) noexcept {
   sum_ += o.sum_;
 }
 
+Histogram Histogram::shifted(std::int64_t delta) const noexcept {
+  Histogram h;
+  if (count_ == 0) return h;
+  // Each bucket's values are known to lie at or below its upper edge (and within [min, max]):
+  // that edge, shifted, keeps every quantile at or above the true shifted value.
+  for (int b = 0; b < kBuckets; ++b) {
+    const std::uint64_t n = counts_[static_cast<std::size_t>(b)];
+    if (n == 0) continue;
+    const auto edge = std::clamp(static_cast<std::int64_t>(bucket_upper(b)), min_, max_);
+    const std::int64_t v = std::max<std::int64_t>(edge + delta, 0);
+    const int nb = std::min(bucket_of(static_cast<std::uint64_t>(v)), kBuckets - 1);
+    h.counts_[static_cast<std::size_t>(nb)] += n;
+  }
+  h.count_ = count_;
+  h.max_ = std::max<std::int64_t>(max_ + delta, 0);
+  h.min_ = std::max<std::int64_t>(min_ + delta, 0);
+  h.sum_ = sum_ + static_cast<double>(delta) * static_cast<double>(count_);
+  if (h.sum_ < 0) h.sum_ = 0;
+  return h;
+}
+
 double Histogram::quantile(double q) const noexcept {
   if (count_ == 0) return 0.0;
   q = std::clamp(q, 0.0, 1.0);

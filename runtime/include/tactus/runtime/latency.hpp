@@ -52,6 +52,24 @@ enum class AlignAt : std::uint8_t {
 [[nodiscard]] std::optional<double> motion_aligned_delay_ns(const std::vector<TickRecord>& ticks,
                                                             AlignAt at = AlignAt::force);
 
+/// Input-to-force and motion-to-photon from the physical sample of a simulated device: its
+/// samples are stamped when their bytes reach the host, and the ground truth tells how old they
+/// already were then (the transport delay, motion-aligned at the arrival stamps).
+struct PhysicalLatency {
+  std::optional<double> transport_delay_ns;  // empty: no truth, no motion (then nothing below)
+  std::optional<double> age_at_force_ns;     // the same alignment at the force stamps
+  Histogram input_to_force_ns;               // each fresh sample of a device that was ok, once
+  Histogram motion_to_photon_ns;             // each frame that showed the device's motion
+  /// The tick log held the whole run: both distributions are the logged latencies plus the
+  /// delay. Else (a run longer than the log) they are the loop's own whole-run distributions
+  /// shifted by the delay, each quantile within a histogram bucket (~1.6 %) above its true value;
+  /// the delay is measured over the logged part.
+  bool from_log = true;
+};
+
+/// Empty distributions (and no delay) when the ticks carry no ground truth.
+[[nodiscard]] PhysicalLatency physical_sample_latency(const SessionReport& r);
+
 struct CyclictestResult {
   Histogram latency_ns;  // wake-up latency
   std::string command;

@@ -50,9 +50,6 @@ class TickCsvWriter {
   std::uint64_t rows_ = 0;
 };
 
-/// Per-tick trace of recorded ticks (TickCsvWriter's columns).
-[[nodiscard]] Status write_tick_csv(const std::filesystem::path& path, const std::vector<TickRecord>& ticks);
-
 /// Writes JSON to a file: to a temporary name first, then renamed, so a reader never sees half.
 [[nodiscard]] Status write_json_file(const std::filesystem::path& path, const nlohmann::json& j);
 

@@ -44,7 +44,10 @@ struct SessionOptions {
   std::filesystem::path out_dir;    // frame.png is written here when set
   bool keep_last_frame = true;
   std::int64_t watchdog_ns = 5'000'000;  // a tick running longer than this gets its force zeroed
-  bool record_ticks = false;        // keep a per-tick record in memory (for --csv / traces)
+  bool record_ticks = false;        // keep a per-tick (and per-frame) record in memory
+  /// With record_ticks: the records of the first `tick_log_s` seconds are kept (preallocated; a
+  /// tick never allocates), at most the run's duration (with room for its end).
+  double tick_log_s = 600.0;
   /// Stream a per-tick CSV here while the session runs (`tactus run --trace`): the supervisor
   /// thread drains the haptic thread's ring into it every 5 ms, so a run of any length is traced
   /// whole, and the file is complete (renamed into place) when the session ends, Ctrl-C included.

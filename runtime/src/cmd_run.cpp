@@ -35,8 +35,11 @@ int run_command(const SessionFlags& f, bool hud) {
     if (ec) return fail(f.out_dir.string() + ": " + ec.message());
   }
   const bool interactive = f.duration_s == 0.0;
-  opts->status_line = [interactive](const std::string& line) {
-    if (interactive) std::cerr << "\r" << line << std::flush;
+  bool status_shown = false;  // the supervisor (this thread) calls status_line
+  opts->status_line = [interactive, &status_shown](const std::string& line) {
+    if (!interactive) return;
+    std::cerr << "\r" << line << std::flush;
+    status_shown = true;
   };
   const auto& stop = runtime::install_stop_signals();
   Clock& clock = MonotonicClock::instance();
@@ -45,7 +48,7 @@ int run_command(const SessionFlags& f, bool hud) {
   runtime::SessionDevices sd = devices->session_devices();
   sd.truth = nullptr;  // ground truth is only recorded by `tactus latency`
   auto report = runtime::run_session(*scene, sd, *opts, clock, stop);
-  if (interactive) std::cerr << "\n";
+  if (status_shown) std::cerr << "\n";
   if (!report) return fail(report.error().message);
   const auto j = runtime::session_json(*report);
   std::cout << "tactus run: " << devices->description << "; " << report->haptic_hz << " Hz haptics ("

@@ -262,8 +262,7 @@ void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, Tr
       }
     } else {
       clock.sleep_until_ns(schedule.deadline_ns());
-      const std::int64_t skipped = schedule.on_wake(clock.now_ns());
-      res.dropped += static_cast<std::uint64_t>(skipped);
+      (void)schedule.on_wake(clock.now_ns());
     }
     const std::int64_t t0 = clock.now_ns();
     last_start = t0;
@@ -332,7 +331,12 @@ void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, Tr
       t_drawn = clock.now_ns();
     }
     const std::int64_t t1 = clock.now_ns();
-    if (!window) schedule.on_tick_done(t1);
+    if (!window) {
+      // Dropped: the periods skipped by a late wake-up and those a frame ran past (a renderer
+      // slower than the rate asked for drops them every frame).
+      schedule.on_tick_done(t1);
+      res.dropped = schedule.missed();
+    }
     res.frame_time_ns.record(t1 - t0);
     res.render_work_ns.record(t_drawn - t0);
     if (opt.adaptive) {
@@ -450,6 +454,13 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
     render_loop(scene, opt, clock, to_render, devices.glove, proxy_radius, shared, rres);
   });
   while (!shared.ready.load(std::memory_order_acquire)) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  // No picture, no session: a display or GL context that cannot be had ends it here, before the
+  // haptic loop drives the device (an open-ended run would otherwise push forces until Ctrl-C
+  // with nothing on screen).
+  if (!rres.error.empty()) {
+    render_thread.join();
+    return Error{"render: " + rres.error};
+  }
 
   PeriodicConfig pc;
   pc.period_ns = static_cast<std::int64_t>(std::llround(1e9 / opt.haptic_hz));

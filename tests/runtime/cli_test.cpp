@@ -106,6 +106,15 @@ TEST(Cli, HeadlessAndWindowExcludeEachOther) {
   expect_one_line_error("run --headless --window --duration 0.1", "exclude");
 }
 
+// Without a GL driver (EGL finds no vendor library) an open-ended run ends at once with one line,
+// rather than pushing forces with nothing on screen until Ctrl-C.
+TEST(Cli, ARunWithoutAGLDriverEndsAtOnceWithOneLine) {
+  const RunResult r = run("run --sim --headless --duration 0", "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json timeout 30");
+  EXPECT_EQ(r.status, 1) << "an error, not the timeout (124): " << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_EQ(r.err.rfind("tactus run: render: ", 0), 0u) << r.err;
+}
+
 TEST(Cli, HelpExitsZero) {
   const RunResult r = run("run --help");
   EXPECT_EQ(r.status, 0);

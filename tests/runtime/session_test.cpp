@@ -84,6 +84,43 @@ TEST(Session, AdaptiveRenderingTradesQualityForRateAndSaysWhatItPaid) {
   EXPECT_EQ(off.adaptive.min_resolution_scale, 1.0);
 }
 
+// A headless renderer slower than the rate asked for (500 Hz at 1280×720 on a software
+// rasteriser): every period it did not draw is counted dropped, those a late wake-up skipped and
+// those a long frame ran past alike, so frames and dropped frames add up to the periods elapsed.
+TEST(Session, AHeadlessRendererSlowerThanItsRateCountsEveryFrameItDropped) {
+  Clock& clock = MonotonicClock::instance();
+  auto dev = open_devices(DeviceChoice{}, clock);
+  ASSERT_TRUE(dev.ok()) << dev.error().message;
+  SessionOptions opt = test_support::headless_options(2.0, 1280, 720);
+  opt.render_hz = 500;
+  opt.adaptive = false;
+  std::atomic<bool> stop{false};
+  auto r = run_session(demo_scene(), dev->session_devices(), opt, clock, stop);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_TRUE(r->render_error.empty()) << r->render_error;
+  const double periods = 2.0 * opt.render_hz;
+  ASSERT_LT(static_cast<double>(r->frames), 0.9 * periods) << "the renderer kept up: nothing to drop";
+  EXPECT_GT(r->dropped_frames, 0u);
+  EXPECT_NEAR(static_cast<double>(r->frames + r->dropped_frames), periods, 0.15 * periods)
+      << r->frames << " frames, " << r->dropped_frames << " dropped";
+}
+
+// A GL context that cannot be had ends the session at once, before the haptic loop drives the
+// device: an error, no ticks.
+TEST(Session, ARenderLoopThatCannotStartEndsTheSessionBeforeTheHapticLoop) {
+  Clock& clock = MonotonicClock::instance();
+  auto dev = open_devices(DeviceChoice{}, clock);
+  ASSERT_TRUE(dev.ok()) << dev.error().message;
+  SessionOptions opt = test_support::headless_options(0.0, 64, 48);  // open-ended
+  opt.width = 0;  // no framebuffer to be had
+  std::atomic<bool> stop{false};
+  const std::int64_t t0 = clock.now_ns();
+  auto r = run_session(demo_scene(), dev->session_devices(), opt, clock, stop);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message.rfind("render: ", 0), 0u) << r.error().message;
+  EXPECT_LT(clock.now_ns() - t0, 10'000'000'000) << "it did not wait for a stop that never comes";
+}
+
 TEST(Session, StopFlagEndsAnOpenEndedSession) {
   Clock& clock = MonotonicClock::instance();
   auto dev = open_devices(DeviceChoice{}, clock);

@@ -80,9 +80,11 @@ int latency_command(const LatencyFlags& lf) {
   // cyclictest beside the loops: it starts once both run, at the haptic loop's rate and
   // priority, and is stopped when the session ends (or, --cyclictest-alone, runs after it).
   const int ct_interval_us = static_cast<int>(std::lround(1e6 / f.haptic_hz));
+  // Like for like: under --no-rt our loop is an ordinary thread, and so is cyclictest's.
+  const int ct_priority = f.no_rt ? 0 : f.priority;
   runtime::Cyclictest cyclictest;
   if (lf.vs_cyclictest && !lf.cyclictest_alone)
-    opts->on_loops_started = [&] { cyclictest.start(f.duration_s, ct_interval_us, f.priority); };
+    opts->on_loops_started = [&] { cyclictest.start(f.duration_s, ct_interval_us, ct_priority); };
   auto report = runtime::run_session(*scene, sd, *opts, clock, stop);
   std::optional<runtime::CyclictestResult> ct;
   if (lf.vs_cyclictest && !lf.cyclictest_alone) ct = cyclictest.finish(true);
@@ -102,7 +104,7 @@ int latency_command(const LatencyFlags& lf) {
   const std::optional<double>& age_at_force_ns = physical.age_at_force_ns;
   const bool log_complete = r.ticks.size() == r.haptic.ticks;
   const runtime::Environment env = runtime::read_environment(r.grant);
-  if (lf.cyclictest_alone && !stop.load()) ct = runtime::run_cyclictest(std::max(1.0, f.duration_s), ct_interval_us, f.priority);
+  if (lf.cyclictest_alone && !stop.load()) ct = runtime::run_cyclictest(std::max(1.0, f.duration_s), ct_interval_us, ct_priority);
 
   // ---- terminal table ----
   std::printf("tactus latency — %s, %.1f s\n", devices->description.c_str(), f.duration_s);
@@ -118,10 +120,17 @@ int latency_command(const LatencyFlags& lf) {
   if (!env.pinning_note.empty()) std::printf("  note: %s\n", env.pinning_note.c_str());
   if (!r.grant.notes.empty()) std::printf("  refused: %s\n", r.grant.notes.c_str());
   if (!r.isolation.notes.empty()) std::printf("  %s\n", r.isolation.notes.c_str());
-  std::printf("  haptic %.1f Hz (budget 1000), %llu ticks, %llu missed periods, %llu overruns; render %.1f Hz (budget 30-90), %llu frames, %llu dropped\n",
-              r.haptic_hz, static_cast<unsigned long long>(r.haptic.ticks), static_cast<unsigned long long>(r.haptic.missed),
-              static_cast<unsigned long long>(r.haptic.overruns), r.render_hz, static_cast<unsigned long long>(r.frames),
-              static_cast<unsigned long long>(r.dropped_frames));
+  // The rates against their budgets: the haptic loop within 1 % of its rate (1 kHz by default),
+  // the render loop within 5 % of the rate it paces to and inside 30–90 Hz.
+  const bool haptic_rate_ok = r.haptic_hz >= 0.99 * f.haptic_hz;
+  const double frame_hz = r.render_target_hz > 0 ? r.render_target_hz : f.render_hz;
+  const bool render_rate_ok = r.render_hz >= 0.95 * frame_hz && r.render_hz >= 30.0 * 0.95 && r.render_hz <= 90.0 * 1.05;
+  std::printf("  haptic %.1f Hz of %.0f (budget 1 kHz) %s, %llu ticks, %llu missed periods, %llu overruns\n", r.haptic_hz,
+              f.haptic_hz, haptic_rate_ok ? "ok" : "LOW", static_cast<unsigned long long>(r.haptic.ticks),
+              static_cast<unsigned long long>(r.haptic.missed), static_cast<unsigned long long>(r.haptic.overruns));
+  std::printf("  render %.1f Hz of %.1f (budget 30-90 Hz) %s, %llu frames, %llu dropped\n", r.render_hz, frame_hz,
+              render_rate_ok ? "ok" : (r.render_hz > 90.0 * 1.05 ? "OVER" : "LOW"),
+              static_cast<unsigned long long>(r.frames), static_cast<unsigned long long>(r.dropped_frames));
   std::printf("  safety: max force %.2f N (device limit %.2f N), %llu watchdog trips, %llu forces clamped, %llu "
               "non-finite, %llu stale\n",
               r.max_force_n, r.max_force_limit_n, static_cast<unsigned long long>(r.watchdog_trips),
@@ -132,12 +141,17 @@ int latency_command(const LatencyFlags& lf) {
   row("haptic period error", r.haptic.period_error_ns, "p99 < period", r.haptic.period_error_ns.quantile(0.99) < period_us * 1000);
   row("tick compute", r.haptic.tick_compute_ns, "p99 < period", r.haptic.tick_compute_ns.quantile(0.99) < period_us * 1000);
   row("input to force", r.input_to_force_ns, "p99 < 1.2 ms", r.input_to_force_ns.quantile(0.99) < 1.2e6);
-  row("motion to photon", r.motion_to_photon_ns, "p99 < 1.5 frames",
-      r.motion_to_photon_ns.quantile(0.99) < 1.5e9 / std::max(1.0, r.render_hz));
-  row("frame time", r.frame_time_ns, "p99 < frame", r.frame_time_ns.quantile(0.99) < 1e9 / f.render_hz);
-  const double e2e_p99 = (r.input_to_force_ns.quantile(0.99) + r.motion_to_photon_ns.quantile(0.99)) / 1e6;
-  std::printf("  end to end (input→force p99 + motion→photon p99) %.2f ms (budget < 100 ms) %s\n", e2e_p99,
-              e2e_p99 < 100 ? "ok" : "OVER");
+  // Frame budgets in periods of the rate the loop paces to (not the rate it reached: a loop that
+  // falls behind does not earn a looser budget).
+  row("motion to photon", r.motion_to_photon_ns, "p99 < 1.5 frames", r.motion_to_photon_ns.quantile(0.99) < 1.5e9 / frame_hz);
+  row("frame time", r.frame_time_ns, "p99 < frame", r.frame_time_ns.quantile(0.99) < 1e9 / frame_hz);
+  if (r.input_to_force_ns.count() > 0 && r.motion_to_photon_ns.count() > 0) {
+    const double e2e_p99 = (r.input_to_force_ns.quantile(0.99) + r.motion_to_photon_ns.quantile(0.99)) / 1e6;
+    std::printf("  end to end (input→force p99 + motion→photon p99) %.2f ms (budget < 100 ms) %s\n", e2e_p99,
+                e2e_p99 < 100 ? "ok" : "OVER");
+  } else {
+    std::printf("  end to end (input→force p99 + motion→photon p99) not measured (budget < 100 ms)\n");
+  }
   if (!log_complete)
     std::printf("  tick log: the first %.0f s (%zu of %llu ticks) for the transport-delay alignment and "
                 "--trace-events; the table and --csv cover the whole run\n",
@@ -190,7 +204,7 @@ int latency_command(const LatencyFlags& lf) {
     std::cerr << "tactus latency: the trace writer fell behind: " << r.trace_refused << " ticks not in "
               << opts->trace_path.string() << "\n";
   if (!lf.trace_events.empty()) {
-    if (auto st = runtime::write_trace_events(lf.trace_events, r); !st) return fail(st.error().message);
+    if (auto st = runtime::write_trace_events(lf.trace_events, r, transport_delay_ns.value_or(0.0)); !st) return fail(st.error().message);
   }
   if (!lf.svg.empty()) {
     const Histogram* ct_h = ct && ct->error.empty() ? &ct->latency_ns : nullptr;

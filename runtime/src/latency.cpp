@@ -290,9 +290,15 @@ void Cyclictest::start(double duration_s, int interval_us, int priority) {
   const double run_s = duration_s > 0 ? duration_s : kOpenEndedS;
   const long loops = std::max(1L, std::lround(run_s * 1e6 / interval_us));
   // -q quiet (the histogram at the end), -m mlockall, -t1 one thread, -h histogram in µs buckets.
-  std::vector<std::string> args = {"cyclictest", "-q", "-m", "-t1", "-p" + std::to_string(priority),
-                                   "-i" + std::to_string(interval_us), "-l" + std::to_string(loops),
-                                   "-h" + std::to_string(kCyclictestBuckets)};
+  // Priority 0: an ordinary thread (SCHED_OTHER, no mlockall), as our loop is under --no-rt.
+  std::vector<std::string> args = {"cyclictest", "-q"};
+  if (priority > 0) {
+    args.insert(args.end(), {"-m", "-t1", "-p" + std::to_string(priority)});
+  } else {
+    args.insert(args.end(), {"-t1", "-p0", "--policy=other"});
+  }
+  args.insert(args.end(), {"-i" + std::to_string(interval_us), "-l" + std::to_string(loops),
+                           "-h" + std::to_string(kCyclictestBuckets)});
   for (const auto& a : args) res_.command += (res_.command.empty() ? "" : " ") + a;
   int fds[2];
   if (pipe2(fds, O_CLOEXEC) != 0) {
@@ -409,7 +415,7 @@ CyclictestResult run_cyclictest(double duration_s, int interval_us, int priority
   return c.finish(false);
 }
 
-Status write_trace_events(const std::filesystem::path& path, const SessionReport& r) {
+Status write_trace_events(const std::filesystem::path& path, const SessionReport& r, double sample_delay_ns) {
   return write_file_atomically(path, [&](std::FILE* f) {
   // Time zero: the first event of either loop (the render loop starts before the haptic one).
   std::int64_t t0 = INT64_MAX;
@@ -431,7 +437,8 @@ Status write_trace_events(const std::filesystem::path& path, const SessionReport
                  static_cast<unsigned long long>(fr.snapshot_seq));
     // A frame drawn before the first snapshot, or while the device is not ok, shows no motion.
     if (fr.snapshot_seq > 0 && fr.device_ok)
-      std::fprintf(f, ",\"motion_to_photon_us\":%.1f", static_cast<double>(fr.t_presented_ns - fr.t_sample_ns) / 1e3);
+      std::fprintf(f, ",\"motion_to_photon_us\":%.1f",
+                   (static_cast<double>(fr.t_presented_ns - fr.t_sample_ns) + sample_delay_ns) / 1e3);
     std::fputs("}}", f);
   }
   std::fputs("\n]}\n", f);
@@ -452,7 +459,9 @@ Status write_histogram_svg(const std::filesystem::path& path, const SessionRepor
     const Histogram* overlay;
     const char* overlay_label;
   };
-  const double frame_ms = r.render_hz > 0 ? 1e3 / r.render_hz : 0.0;
+  // The frame budgets: periods of the rate the render loop paced itself to.
+  const double frame_hz = r.render_target_hz > 0 ? r.render_target_hz : r.render_hz;
+  const double frame_ms = frame_hz > 0 ? 1e3 / frame_hz : 0.0;
   const Panel all[] = {
       {"haptic period error", &r.haptic.period_error_ns, 1e3, "µs", 0.0, "", cyclictest, "cyclictest wake-up"},
       {"haptic tick compute", &r.haptic.tick_compute_ns, 1e3, "µs", 0.0, "", nullptr, ""},

@@ -19,6 +19,7 @@ nlohmann::json session_json(const SessionReport& r) {
   nlohmann::json j;
   j["haptic_hz"] = r.haptic_hz;
   j["render_hz"] = r.render_hz;
+  j["render_target_hz"] = r.render_target_hz;
   j["frames"] = r.frames;
   j["dropped_frames"] = r.dropped_frames;
   j["scheduling"] = r.grant.scheduling;

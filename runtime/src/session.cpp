@@ -86,6 +86,7 @@ struct RenderResult {
   std::uint64_t frames = 0;
   std::uint64_t dropped = 0;
   double hz = 0.0;
+  double target_hz = 0.0;
   std::string display;
   std::string error;
   Histogram frame_time_ns, render_work_ns, motion_to_photon_ns;
@@ -217,6 +218,7 @@ void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, Tr
   const double refresh_hz = window ? window->refresh_hz() : 0.0;
   const std::int64_t window_period_ns =
       refresh_hz > 0 && refresh_hz < opt.render_hz ? static_cast<std::int64_t>(1e9 / refresh_hz) : period_ns;
+  res.target_hz = window && refresh_hz > 0 && refresh_hz < opt.render_hz ? refresh_hz : opt.render_hz;
   // The window's status (HUD and title), composed here from what this thread has: the newest
   // snapshot, its own frame count and clock. Rates are refreshed twice a second; a change of device
   // state shows at once (with the rates of the last refresh).
@@ -520,6 +522,7 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
   report.haptic = haptic_thread.stats();
   report.haptic_hz = report.haptic.achieved_hz;
   report.render_hz = rres.hz;
+  report.render_target_hz = rres.target_hz;
   report.frames = rres.frames;
   report.dropped_frames = rres.dropped;
   report.display = rres.display;

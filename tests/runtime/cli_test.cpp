@@ -245,6 +245,11 @@ TEST(Latency, VsCyclictestRunsItBesideTheLoopsAndStopsItWhenTheyEnd) {
   j = read_json();
   EXPECT_EQ(j.value("cyclictest_run", ""), "alone after the session") << j.dump();
 
+  // Under --no-rt our loop is an ordinary thread: so is cyclictest's.
+  r = run(args + " --no-rt", env);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(read_args(), "-q -t1 -p0 --policy=other -i1000 -l1000 -h10000");
+
   r = run(args, env + " FAKE_CT_MODE=fail");
   EXPECT_EQ(r.status, 0) << "the loops' report stands: " << r.err;
   EXPECT_NE(r.out.find("cyclictest: cyclictest failed: Unable to change scheduling policy!; either run as root or join realtime group\n"), std::string::npos) << r.out;
@@ -339,6 +344,15 @@ TEST(Latency, EveryOutputIsWrittenCompleteAndAgreesWithTheReport) {
                           "clocksource", "cpus", "isolated_cpus", "nohz_full_cpus"})
     EXPECT_TRUE(env_json.contains(key)) << key;
   EXPECT_EQ(env_json.at("scheduling"), j.at("scheduling")) << "the policy the haptic thread was granted";
+  EXPECT_DOUBLE_EQ(j.at("render_target_hz").get<double>(), 60.0) << "headless, the rate asked for";
+  for (const char* rate : {"  haptic ", "  render "}) {
+    const auto at = r.out.find(rate);
+    ASSERT_NE(at, std::string::npos) << rate;
+    const std::string text = r.out.substr(at, r.out.find('\n', at) - at);
+    EXPECT_TRUE(text.find(" ok, ") != std::string::npos || text.find(" LOW, ") != std::string::npos ||
+                text.find(" OVER, ") != std::string::npos)
+        << "a verdict on the rate: " << text;
+  }
 
   // CSV
   std::ifstream csv(dir / "l.csv");
@@ -475,8 +489,17 @@ TEST(Latency, ARunLongerThanItsTickLogIsMeasuredAndWrittenWhole) {
   const auto timeline = nlohmann::json::parse(tf, nullptr, false);
   ASSERT_FALSE(timeline.is_discarded());
   std::size_t tick_events = 0;
-  for (const auto& e : timeline.at("traceEvents")) tick_events += e.value("name", "") == "tick";
+  std::vector<double> photon;
+  for (const auto& e : timeline.at("traceEvents")) {
+    tick_events += e.value("name", "") == "tick";
+    if (e.value("name", "") == "frame" && e.at("args").contains("motion_to_photon_us"))
+      photon.push_back(e.at("args").at("motion_to_photon_us").get<double>());
+  }
   EXPECT_EQ(tick_events, log.at("ticks").get<std::size_t>()) << "the timeline holds the kept ticks";
+  // The timeline's motion-to-photon runs from the physical sample too, as the report's.
+  ASSERT_GT(photon.size(), 20u);
+  std::nth_element(photon.begin(), photon.begin() + static_cast<long>(photon.size() / 2), photon.end());
+  EXPECT_GT(photon[photon.size() / 2], delay) << "the injected 3 ms is in every frame's";
   std::filesystem::remove_all(dir);
 
   expect_one_line_error("latency --sim --duration 1 --csv a.csv --trace b.csv", "--csv and --trace both name");

@@ -76,7 +76,7 @@ struct CyclictestResult {
   std::string error;
 };
 
-/// cyclictest (rt-tests) as a child process: one thread at SCHED_FIFO `priority`, woken every
+/// cyclictest (rt-tests) as a child process: one thread at SCHED_FIFO `priority` (0: SCHED_OTHER), woken every
 /// `interval_us`, its wake-up latency as a histogram in µs up to 10 ms (longer ones counted at
 /// 10 ms). `start` returns at once, so it can run beside our own loops; `finish` waits for it to
 /// end by itself or, with `stop_now`, ends it with SIGINT (after which cyclictest prints what it
@@ -103,8 +103,11 @@ class Cyclictest {
 /// Runs cyclictest for `duration_s` (alone: start, then finish without stopping it).
 [[nodiscard]] CyclictestResult run_cyclictest(double duration_s, int interval_us, int priority);
 
-/// Chrome/Perfetto trace-event JSON: haptic ticks and frames as complete events.
-[[nodiscard]] Status write_trace_events(const std::filesystem::path& path, const SessionReport& r);
+/// Chrome/Perfetto trace-event JSON: haptic ticks and frames as complete events. A frame's
+/// motion-to-photon runs from its sample's arrival stamp plus `sample_delay_ns` (a simulated
+/// device's transport delay: then from the physical sample, as the report's).
+[[nodiscard]] Status write_trace_events(const std::filesystem::path& path, const SessionReport& r,
+                                        double sample_delay_ns = 0.0);
 /// SVG histograms (log-scaled counts), one panel per measured distribution: haptic period error
 /// (with `cyclictest`'s wake-up latency drawn over it when given), tick compute, input-to-force,
 /// motion-to-photon and frame time, each with its p50, p99 and budget marked.

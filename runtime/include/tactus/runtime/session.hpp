@@ -116,6 +116,9 @@ struct SessionReport {
   PeriodicStats haptic;
   double haptic_hz = 0.0;
   double render_hz = 0.0;
+  /// The rate the render loop paced itself to: the rate asked for, or in a window the monitor's
+  /// refresh where vsync holds it slower. The frame budgets are its period.
+  double render_target_hz = 0.0;
   std::uint64_t frames = 0;
   std::uint64_t dropped_frames = 0;   // render deadlines missed
   std::string display;                // "window", "headless: <EGL description>", or "none: <why>"

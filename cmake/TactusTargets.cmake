@@ -21,19 +21,27 @@ function(tactus_add_library)
   install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endfunction()
 
-# tactus_add_test(NAME <name> SOURCES ... LIBS ... [LABELS <label>]): one GoogleTest executable whose
-# tests are registered with CTest one by one. gtest_discover_tests passes one label through intact;
-# a list would be split into property names, so give one label per executable.
+# tactus_add_test(NAME <name> SOURCES ... LIBS ... [LABELS <label>] [SERIAL]): one GoogleTest
+# executable whose tests are registered with CTest one by one. gtest_discover_tests passes one label
+# through intact; a list would be split into property names, so give one label per executable.
+# SERIAL: CTest runs none of its tests beside any other (timing comparisons within one run).
 function(tactus_add_test)
-  cmake_parse_arguments(ARG "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${ARG_NAME} ${ARG_SOURCES})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
   tactus_set_warnings(${ARG_NAME})
   target_compile_definitions(${ARG_NAME} PRIVATE TACTUS_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
                                                  TACTUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   include(GoogleTest)
+  set(props)
   if(ARG_LABELS)
-    gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+    list(APPEND props LABELS "${ARG_LABELS}")
+  endif()
+  if(ARG_SERIAL)
+    list(APPEND props RUN_SERIAL TRUE)
+  endif()
+  if(props)
+    gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
   else()
     gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 60)
   endif()

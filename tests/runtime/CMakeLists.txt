@@ -9,9 +9,13 @@ target_include_directories(runtime_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/sup
 target_compile_definitions(runtime_tests PRIVATE FAKE_CYCLICTEST_DIR="${PROJECT_SOURCE_DIR}/tests/support/fake_cyclictest")
 
 # The two loops together: run under TSan in CI (label concurrency).
-tactus_add_test(NAME session_tests SOURCES session_test.cpp fault_test.cpp finger_forces_test.cpp LIBS tactus::runtime
+tactus_add_test(NAME session_tests SOURCES session_test.cpp finger_forces_test.cpp LIBS tactus::runtime
                 LABELS concurrency)
 target_include_directories(session_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+# The faults compare the haptic loop's timing during a fault with the rest of the same run: alone,
+# so that another test's burst of work is not taken for the fault's effect.
+tactus_add_test(NAME fault_tests SOURCES fault_test.cpp LIBS tactus::runtime LABELS concurrency SERIAL)
+target_include_directories(fault_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 
 # End to end through the `tactus` executable: CLI errors and the headless slice.
 tactus_add_test(NAME cli_tests SOURCES cli_test.cpp LIBS tactus::core nlohmann_json::nlohmann_json PkgConfig::STB

@@ -43,22 +43,57 @@ struct FaultRun {
   }
   Result<SessionReport> run(const std::function<void(FaultRun&)>& script) {
     std::atomic<bool> stop{false};
-    std::thread faults([&] { script(*this); });
+    std::thread faults([&] {
+      script(*this);
+      at(opt.duration_s - 0.05);  // the motors watched to the end
+    });
     auto r = run_session(demo_scene(), sd, opt, MonotonicClock::instance(), stop);
     faults.join();
     return r;
   }
-  // Sleeps until `s` seconds after the haptic loop started.
-  void at(double s) const {
+  // Sleeps until `s` seconds after the haptic loop started, watching the force the twin's motors
+  // really render meanwhile (what a hand would feel, past the loop and the driver).
+  void at(double s) {
     while (t_start_ns.load() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     const auto target = t_start_ns + static_cast<std::int64_t>(s * 1e9);
-    while (MonotonicClock::instance().now_ns() < target) std::this_thread::sleep_for(std::chrono::microseconds(200));
+    while (MonotonicClock::instance().now_ns() < target) {
+      max_motor_n = std::max(max_motor_n, norm(dev.twin->motor_force_n()));
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
   }
+  double max_motor_n = 0.0;  // the script's thread only (the twin's one observer); read after the run
   [[nodiscard]] std::int64_t ns(double s) const { return t_start_ns + static_cast<std::int64_t>(s * 1e9); }
 };
 
+// A spike is force growing faster than the limiter's rate bound (dropping to zero is always safe).
+void expect_no_force_step(const std::vector<TickRecord>& ticks, double rate_limit_n_per_s) {
+  for (std::size_t i = 1; i < ticks.size(); ++i) {
+    const double dt = static_cast<double>(ticks[i].t_wake_ns - ticks[i - 1].t_wake_ns) * 1e-9;
+    const double rise = norm(ticks[i].force_n) - norm(ticks[i - 1].force_n);
+    ASSERT_LE(rise, rate_limit_n_per_s * std::max(dt, 1e-3) * 1.01 + 1e-9) << "force spike at tick " << i;
+  }
+}
+
+// What the hand felt: the twin's motors stayed within the device's limit (give or take the motor
+// command's quantisation) and did render force (the watch saw it).
+void expect_motors_within_limit(const FaultRun& f) {
+  const double limit = f.dev.force->info().max_force_n;
+  EXPECT_GT(f.max_motor_n, 0.2) << "the motors rendered the contact";
+  EXPECT_LE(f.max_motor_n, limit * 1.02) << "the motors exceeded the device's limit";
+}
+
 TEST(Faults, UnpluggedForceDeviceGetsZeroForceWithinOneTickAndReplugResumes) {
   FaultRun fr(5.0);
+  // The demo's hand, lifted 3 cm off the sphere from 3.2 s to 4.2 s after the start and pressing
+  // again after: a hand still inside the sphere when the device comes back is free there (the proxy
+  // starts where the device is, no kick: docs/haptics.md), and feels the sphere again once it has
+  // left and come back.
+  fr.dev.twin->set_hand_target([&fr](double t_s) {
+    const std::int64_t start = fr.t_start_ns.load();
+    const double t = start == 0 ? 0.0 : t_s - static_cast<double>(start) * 1e-9;
+    const double lift = 0.03 * std::clamp((t - 3.2) / 0.2, 0.0, 1.0) * std::clamp((4.2 - t) / 0.2, 0.0, 1.0);
+    return demo_hand_target_m(t) + Vec3{0.0, lift, 0.0};
+  });
   std::int64_t t_unplug = 0, t_replug = 0;
   auto r = fr.run([&](FaultRun& f) {
     f.at(1.8);  // pressing into the sphere by now
@@ -70,8 +105,8 @@ TEST(Faults, UnpluggedForceDeviceGetsZeroForceWithinOneTickAndReplugResumes) {
   });
   ASSERT_TRUE(r.ok()) << r.error().message;
   const auto& ticks = r->ticks;
-  double force_before = 0.0;
-  std::size_t lost = 0, resumed_ok = 0;
+  double force_before = 0.0, force_after = 0.0;
+  std::size_t lost = 0, resumed_ok = 0, back_inside = 0;
   for (const auto& t : ticks) {
     if (t.t_wake_ns < t_unplug) force_before = std::max(force_before, norm(t.force_n));
     // One tick may have been in flight at the unplug; every tick woken after that sends nothing.
@@ -80,11 +115,23 @@ TEST(Faults, UnpluggedForceDeviceGetsZeroForceWithinOneTickAndReplugResumes) {
       EXPECT_NE(t.state, DeviceState::ok);
       ++lost;
     }
-    if (t.t_wake_ns > t_replug && t.state == DeviceState::ok) ++resumed_ok;
+    if (t.t_wake_ns > t_replug && t.state == DeviceState::ok) {
+      ++resumed_ok;
+      EXPECT_LT(norm(t.device_m - t.true_device_m), 0.005) << "tracking the grip again";
+      if (t.t_wake_ns < fr.ns(3.2)) {
+        EXPECT_EQ(t.force_n, (Vec3{})) << "no kick while the hand is still inside";
+        ++back_inside;
+      }
+      if (t.t_wake_ns > fr.ns(4.2)) force_after = std::max(force_after, norm(t.force_n));
+    }
   }
   EXPECT_GT(force_before, 0.2) << "the hand was pressing before the unplug";
   EXPECT_GT(lost, 800u);
   EXPECT_GT(resumed_ok, 500u) << "replug resumes the device";
+  EXPECT_GT(back_inside, 100u) << "the device was back while the hand was still inside";
+  EXPECT_GT(force_after, 0.2) << "and its force, once the hand has left the sphere and pressed in again";
+  expect_no_force_step(ticks, fr.dev.force->info().max_force_rate_n_per_s);  // back through the ramp
+  expect_motors_within_limit(fr);
   // Rendering went on while the device was lost.
   std::size_t frames_while_lost = 0, shown_lost = 0;
   for (const auto& f : r->frames_log) {
@@ -121,14 +168,9 @@ TEST(Faults, GarbageFromTheDeviceIsRejectedWithoutAForceSpike) {
         << "a position 5 mm off the truth at t=" << (t.t_wake_ns - fr.t_start_ns) / 1e6 << " ms";
   }
   EXPECT_GT(compared, 2000u);
-  // A spike is force growing faster than the limiter's rate bound (dropping to zero is always safe).
-  const double rate_limit = fr.dev.force->info().max_force_rate_n_per_s;
-  for (std::size_t i = 1; i < r->ticks.size(); ++i) {
-    const double dt = static_cast<double>(r->ticks[i].t_wake_ns - r->ticks[i - 1].t_wake_ns) * 1e-9;
-    const double rise = norm(r->ticks[i].force_n) - norm(r->ticks[i - 1].force_n);
-    ASSERT_LE(rise, rate_limit * std::max(dt, 1e-3) * 1.01 + 1e-9) << "force spike at tick " << i;
-  }
+  expect_no_force_step(r->ticks, fr.dev.force->info().max_force_rate_n_per_s);
   EXPECT_LE(r->max_force_n, r->max_force_limit_n);
+  expect_motors_within_limit(fr);
 }
 
 TEST(Faults, StalledRenderLoopDoesNotDisturbTheHapticLoop) {
@@ -176,6 +218,8 @@ TEST(Faults, StalledRenderLoopDoesNotDisturbTheHapticLoop) {
   // (The bound leaves room for a burst of the other tests running beside this one; a haptic loop
   // that waited on the render loop would be late by the stall's hundreds of milliseconds.)
   EXPECT_LT(p99_during, 3.0 * p99_outside + 500.0) << "the stalled render loop disturbed the haptic loop";
+  expect_no_force_step(r->ticks, fr.dev.force->info().max_force_rate_n_per_s);
+  expect_motors_within_limit(fr);
 }
 
 // End to end: one tick of the running session overruns by 8 ms (past the 5 ms watchdog) while the
@@ -207,6 +251,8 @@ TEST(Faults, AnOverrunningTickInARunningSessionHasItsForceZeroed) {
     EXPECT_LT(norm(ticks[k].force_n), 0.5 * before) << "ramping back in, tick +" << (k - at);
   EXPECT_GT(norm(ticks[at + 50].force_n), 0.0) << "force comes back";
   EXPECT_LE(r->max_force_n, r->max_force_limit_n);
+  expect_no_force_step(ticks, fr.dev.force->info().max_force_rate_n_per_s);
+  expect_motors_within_limit(fr);
 }
 
 // A device whose read takes longer than the watchdog budget (a stuck transfer).

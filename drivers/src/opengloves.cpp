@@ -104,6 +104,13 @@ void OpenGlovesDevice::send_force() noexcept {
 }
 
 IoStatus OpenGlovesDevice::poll(std::int64_t timeout_us) noexcept {
+  const IoStatus s = poll_once(timeout_us);
+  observed_stats_.back() = stats();
+  observed_stats_.publish();
+  return s;
+}
+
+IoStatus OpenGlovesDevice::poll_once(std::int64_t timeout_us) noexcept {
   const DeviceState st = state_.load(std::memory_order_acquire);
   if (st == DeviceState::lost || st == DeviceState::error) {
     if (clock_.now_ns() < next_reconnect_ns_) return IoStatus::disconnected;

@@ -139,4 +139,24 @@ runtime::DeviceChoice device_choice(const SessionFlags& f, const Scene& scene) {
   return c;
 }
 
+nlohmann::json device_io_json(const std::vector<runtime::DeviceIoCounts>& io) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& d : io) {
+    nlohmann::json c = nlohmann::json::object();
+    for (const auto& [name, n] : d.counts) c[name] = n;
+    j[d.device] = c;
+  }
+  return j;
+}
+
+std::string device_io_line(const std::vector<runtime::DeviceIoCounts>& io) {
+  std::string line;
+  for (const auto& d : io) {
+    line += (line.empty() ? "" : " | ") + d.device;
+    for (std::size_t i = 0; i < d.counts.size(); ++i)
+      line += (i == 0 ? " " : ", ") + std::to_string(d.counts[i].second) + " " + d.counts[i].first;
+  }
+  return line.empty() ? "no counters (the kernel delivers whole events)" : line;
+}
+
 }  // namespace tactus::cli

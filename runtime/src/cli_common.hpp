@@ -2,6 +2,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include <cstdint>
 #include <filesystem>
@@ -55,5 +56,10 @@ struct NamedDevices {
   std::string glove;  // 5dt, opengloves, opengloves:TTY, sim, sim-opengloves, none; empty = not named
 };
 [[nodiscard]] Result<NamedDevices> named_devices(const SessionFlags& f);
+
+/// The drivers' counters as JSON (`device_io`: an object per device, its counters by name) and as
+/// one terminal line ("device I/O: falcon 2990 frames, 0 bad_frames, … | 5dt …").
+[[nodiscard]] nlohmann::json device_io_json(const std::vector<runtime::DeviceIoCounts>& io);
+[[nodiscard]] std::string device_io_line(const std::vector<runtime::DeviceIoCounts>& io);
 
 }  // namespace tactus::cli

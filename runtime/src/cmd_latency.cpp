@@ -2,10 +2,13 @@
 // motion-to-photon latency against the budgets, with the environment verified at run time.
 #include <CLI/CLI.hpp>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <thread>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -15,6 +18,7 @@
 #include "tactus/runtime/report.hpp"
 #include "tactus/runtime/session.hpp"
 #include "tactus/runtime/signals.hpp"
+#include "tactus/sim/falcon_twin.hpp"
 
 namespace tactus::cli {
 namespace {
@@ -26,6 +30,8 @@ struct LatencyFlags {
   bool cyclictest_alone = false;
   double stall_render_ms = 0.0;
   double overrun_haptic_ms = 0.0;
+  int inject_garbage = 0;
+  double unplug_ms = 0.0;
   double keep_ticks_s = 600.0;
 };
 
@@ -61,8 +67,10 @@ int latency_command(const LatencyFlags& lf) {
   opts->haptic_overrun_at_s = f.duration_s / 2;
   // The faults are placed mid-run; the overrun only on the simulated device (a real one would keep
   // its last force while the tick overruns).
-  if ((lf.stall_render_ms > 0 || lf.overrun_haptic_ms > 0) && f.duration_s <= 0)
-    return fail("--stall-render and --overrun-haptic need --duration (they happen half-way through)");
+  const bool device_fault = lf.overrun_haptic_ms > 0 || lf.inject_garbage > 0 || lf.unplug_ms > 0;
+  if ((lf.stall_render_ms > 0 || device_fault) && f.duration_s <= 0)
+    return fail("--stall-render, --overrun-haptic, --inject-garbage and --unplug need --duration (they happen half-way "
+                "through)");
   // --csv is the per-tick trace, streamed while the loops run (a run of any length is written
   // whole); --trace names the same file.
   if (!lf.csv.empty() && !f.trace.empty() && lf.csv != f.trace)
@@ -72,8 +80,11 @@ int latency_command(const LatencyFlags& lf) {
   const auto& stop = runtime::install_stop_signals();
   Clock& clock = MonotonicClock::instance();
   const runtime::DeviceChoice choice = device_choice(f, *scene);
-  if (lf.overrun_haptic_ms > 0 && choice.force != "sim")
-    return fail("--overrun-haptic applies to the simulated device only (the force device is " + choice.force + ")");
+  if (device_fault && choice.force != "sim")
+    return fail(std::string(lf.overrun_haptic_ms > 0 ? "--overrun-haptic"
+                            : lf.inject_garbage > 0  ? "--inject-garbage"
+                                                     : "--unplug") +
+                " applies to the simulated device only (the force device is " + choice.force + ")");
   auto devices = runtime::open_devices(choice, clock);
   if (!devices) return fail(devices.error().message);
   const runtime::SessionDevices sd = devices->session_devices();
@@ -85,7 +96,34 @@ int latency_command(const LatencyFlags& lf) {
   runtime::Cyclictest cyclictest;
   if (lf.vs_cyclictest && !lf.cyclictest_alone)
     opts->on_loops_started = [&] { cyclictest.start(f.duration_s, ct_interval_us, ct_priority); };
+  // The simulated device's faults, half-way through: garbage in its replies, or its cable pulled
+  // for a while and plugged back (the twin's switches may be flipped from any thread).
+  std::thread device_faults;
+  std::atomic<bool> session_over{false};
+  if (lf.inject_garbage > 0 || lf.unplug_ms > 0) {
+    auto previous = opts->on_loops_started;
+    opts->on_loops_started = [&, previous] {
+      if (previous) previous();
+      const std::int64_t at = clock.now_ns() + static_cast<std::int64_t>(f.duration_s / 2 * 1e9);
+      device_faults = std::thread([&, at] {
+        auto wait_until = [&](std::int64_t t) {
+          while (clock.now_ns() < t && !session_over.load() && !stop.load())
+            std::this_thread::sleep_for(std::chrono::milliseconds(1));
+          return !session_over.load() && !stop.load();
+        };
+        if (!wait_until(at)) return;
+        if (lf.inject_garbage > 0) devices->twin->inject_garbage(lf.inject_garbage);
+        if (lf.unplug_ms > 0) {
+          devices->twin->unplug();
+          (void)wait_until(at + static_cast<std::int64_t>(lf.unplug_ms * 1e6));
+          devices->twin->replug();  // also when the session ends first: the device is left plugged in
+        }
+      });
+    };
+  }
   auto report = runtime::run_session(*scene, sd, *opts, clock, stop);
+  session_over = true;
+  if (device_faults.joinable()) device_faults.join();
   std::optional<runtime::CyclictestResult> ct;
   if (lf.vs_cyclictest && !lf.cyclictest_alone) ct = cyclictest.finish(true);
   if (!report) return fail(report.error().message);
@@ -132,10 +170,12 @@ int latency_command(const LatencyFlags& lf) {
               render_rate_ok ? "ok" : (r.render_hz > 90.0 * 1.05 ? "OVER" : "LOW"),
               static_cast<unsigned long long>(r.frames), static_cast<unsigned long long>(r.dropped_frames));
   std::printf("  safety: max force %.2f N (device limit %.2f N), %llu watchdog trips, %llu forces clamped, %llu "
-              "non-finite, %llu stale\n",
+              "non-finite, %llu stale, %llu ticks without a usable device (no force)\n",
               r.max_force_n, r.max_force_limit_n, static_cast<unsigned long long>(r.watchdog_trips),
               static_cast<unsigned long long>(r.limiter_clamped), static_cast<unsigned long long>(r.limiter_nonfinite),
-              static_cast<unsigned long long>(r.limiter_stale));
+              static_cast<unsigned long long>(r.limiter_stale), static_cast<unsigned long long>(r.device_lost_ticks));
+  const std::vector<runtime::DeviceIoCounts> io = devices->io_counts();
+  std::printf("  device I/O: %s\n", cli::device_io_line(io).c_str());
   std::printf("  %-26s %9s %9s %9s %9s %10s %8s  %-16s\n", "µs", "p50", "p90", "p99", "p99.9", "max", "n", "budget");
   const double period_us = 1e6 / f.haptic_hz;
   row("haptic period error", r.haptic.period_error_ns, "p99 < period", r.haptic.period_error_ns.quantile(0.99) < period_us * 1000);
@@ -183,6 +223,7 @@ int latency_command(const LatencyFlags& lf) {
                         {"isolated_cpus", env.isolated_cpus}, {"nohz_full_cpus", env.nohz_full_cpus},
                         {"pinning_note", env.pinning_note}};
     j["injected_latency_us"] = f.inject_latency_ms * 1000.0;
+    j["device_io"] = cli::device_io_json(io);
     j["tick_log"] = {{"ticks", r.ticks.size()}, {"frames", r.frames_log.size()}, {"complete", log_complete},
                      {"keep_s", lf.keep_ticks_s}};
     if (transport_delay_ns) j["transport_delay_us"] = *transport_delay_ns / 1e3;
@@ -233,6 +274,13 @@ void add_latency_command(CLI::App& app, int& exit_code) {
                   "Fault: one haptic tick runs MS longer, mid-run, simulated device only (past the 5 ms watchdog its "
                   "force is zeroed)")
       ->check(CLI::Range(0.0, 100.0));
+  sub->add_option("--inject-garbage", flags->inject_garbage,
+                  "Fault: the simulated device's next N replies are corrupted bytes, mid-run (rejected and counted: "
+                  "device I/O)")
+      ->check(CLI::Range(1, 100000));
+  sub->add_option("--unplug", flags->unplug_ms,
+                  "Fault: the simulated device is unplugged mid-run for MS milliseconds, then plugged back in")
+      ->check(CLI::Range(1.0, 60000.0));
   sub->add_flag("--vs-cyclictest", flags->vs_cyclictest,
                 "Run cyclictest (rt-tests) beside the loops and print its wake-up latency beside our period error");
   sub->add_flag("--cyclictest-alone", flags->cyclictest_alone,

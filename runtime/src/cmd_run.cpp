@@ -50,7 +50,8 @@ int run_command(const SessionFlags& f, bool hud) {
   auto report = runtime::run_session(*scene, sd, *opts, clock, stop);
   if (status_shown) std::cerr << "\n";
   if (!report) return fail(report.error().message);
-  const auto j = runtime::session_json(*report);
+  auto j = runtime::session_json(*report);
+  j["device_io"] = device_io_json(devices->io_counts());
   std::cout << "tactus run: " << devices->description << "; " << report->haptic_hz << " Hz haptics ("
             << report->grant.scheduling << "), " << report->frames << " frames at " << report->render_hz
             << " Hz (" << report->display << ")";

@@ -28,6 +28,40 @@ Vec3 demo_hand_target_m(double t) noexcept {
   return {r * std::sin(phase), 0.02 - 0.03 * descend, r * std::cos(phase)};
 }
 
+std::vector<DeviceIoCounts> OpenedDevices::io_counts() const {
+  std::vector<DeviceIoCounts> out;
+  if (const auto* falcon = dynamic_cast<const drivers::FalconDevice*>(force.get())) {
+    const drivers::FalconStats& s = falcon->stats();
+    out.push_back({"falcon",
+                   {{"frames", s.frames},
+                    {"bad_frames", s.bad_frames},
+                    {"garbage_bytes", s.garbage_bytes},
+                    {"missed_replies", s.missed_replies},
+                    {"saturated_commands", s.saturated_commands}}});
+  }
+  if (const auto* hid = dynamic_cast<const drivers::HidGloveDriver*>(glove.get())) {
+    const drivers::HidGloveStats s = hid->stats();
+    out.push_back({"5dt",
+                   {{"reports", s.reports},
+                    {"poses", s.poses},
+                    {"rejected_short", s.rejected_short},
+                    {"rejected_garbage", s.rejected_garbage},
+                    {"ignored", s.ignored},
+                    {"timeouts", s.timeouts},
+                    {"disconnects", s.disconnects}}});
+  } else if (const auto* og = dynamic_cast<const drivers::OpenGlovesDevice*>(glove.get())) {
+    const drivers::OpenGlovesStats s = og->observed_stats();
+    out.push_back({"opengloves",
+                   {{"lines", s.lines},
+                    {"bad_lines", s.bad_lines},
+                    {"overlong_lines", s.overlong_lines},
+                    {"force_writes", s.force_writes},
+                    {"force_nonfinite", s.force_nonfinite},
+                    {"reconnects", s.reconnects}}});
+  }
+  return out;
+}
+
 SessionDevices OpenedDevices::session_devices() const {
   SessionDevices sd;
   sd.force = force.get();

@@ -200,6 +200,37 @@ TEST(Latency, InjectedLatencyIsForTheSimulatedDeviceOnly) {
   expect_one_line_error("latency --sim --overrun-haptic 500 --duration 1", "overrun-haptic");
 }
 
+// The simulated device's faults from the command line, half-way through a run: garbage in its
+// replies and its cable pulled for 500 ms. The run goes on, the garbage is rejected and counted in
+// the drivers' counters (terminal and JSON), the lost half second has no force, and the force
+// never exceeded the device's limit.
+TEST(Latency, DeviceFaultsFromTheCommandLineAreSurvivedAndCounted) {
+  const auto file = std::filesystem::temp_directory_path() / ("tactus_faults_" + std::to_string(::getpid()) + ".json");
+  const RunResult r = run("latency --sim --duration 3 --width 32 --height 32 --inject-garbage 200 --unplug 500 --json " +
+                          file.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("  device I/O: falcon "), std::string::npos) << r.out;
+  std::ifstream f(file);
+  ASSERT_TRUE(f.good());
+  const auto j = nlohmann::json::parse(f);
+  std::filesystem::remove(file);
+  const auto& falcon = j.at("device_io").at("falcon");
+  EXPECT_GT(falcon.at("garbage_bytes").get<std::uint64_t>() + falcon.at("bad_frames").get<std::uint64_t>(), 0u)
+      << j.at("device_io").dump();
+  EXPECT_GT(falcon.at("frames").get<std::uint64_t>(), 1000u);
+  EXPECT_TRUE(j.at("device_io").contains("5dt")) << "the glove's counters too";
+  EXPECT_GT(j.at("device_lost_ticks").get<std::uint64_t>(), 400u) << "the unplugged half second";
+  EXPECT_LT(j.at("device_lost_ticks").get<std::uint64_t>(), 2000u) << "and the device came back";
+  EXPECT_LE(j.at("max_force_n").get<double>(), j.at("max_force_limit_n").get<double>());
+  EXPECT_GT(j.at("haptic_ticks").get<std::uint64_t>(), 2500u) << "the loop went on throughout";
+
+  expect_one_line_error("latency --device falcon --inject-garbage 5 --duration 1",
+                        "--inject-garbage applies to the simulated device only (the force device is falcon)");
+  expect_one_line_error("latency --device falcon --unplug 100 --duration 1", "--unplug applies to the simulated device only");
+  expect_one_line_error("latency --sim --unplug 100 --duration 0", "need --duration");
+  expect_one_line_error("latency --sim --inject-garbage 0 --duration 1", "inject-garbage");
+}
+
 // --vs-cyclictest runs cyclictest beside the loops (a stand-in speaking its format, first on PATH):
 // started with the loops' rate, priority and loop count, stopped with SIGINT when the session ends,
 // its histogram in the table and the JSON; --cyclictest-alone runs it to its own end after the

@@ -79,6 +79,9 @@ class OpenGlovesDevice final : public HandPoseSource, public FingerForceActuator
     s.force_limiter = limiter_.stats();
     return s;
   }
+  /// The counters as of the I/O thread's latest poll, for one observer thread at a time (any
+  /// thread, while the I/O thread runs).
+  [[nodiscard]] OpenGlovesStats observed_stats() const noexcept { return observed_stats_.read(); }
   /// The newest raw decoded line (I/O thread).
   [[nodiscard]] const opengloves::Sample& last_sample() const noexcept { return last_sample_; }
 
@@ -86,6 +89,7 @@ class OpenGlovesDevice final : public HandPoseSource, public FingerForceActuator
   OpenGlovesDevice(std::unique_ptr<SerialTransport> t, Clock& clock, const OpenGlovesOptions& opts);
   void on_line(std::string_view line) noexcept;
   void send_force() noexcept;
+  IoStatus poll_once(std::int64_t timeout_us) noexcept;
 
   std::unique_ptr<SerialTransport> transport_;
   Clock& clock_;
@@ -104,6 +108,7 @@ class OpenGlovesDevice final : public HandPoseSource, public FingerForceActuator
   std::uint64_t force_sent_ = ~std::uint64_t{0};  // the limited command last sent
   std::int64_t next_reconnect_ns_ = 0;
   OpenGlovesStats stats_{};
+  mutable TripleBuffer<OpenGlovesStats> observed_stats_;  // stats() published after every poll
   std::atomic<bool> running_{false};
   std::thread thread_;
 };

@@ -7,6 +7,8 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "tactus/core/clock.hpp"
 #include "tactus/core/device.hpp"
@@ -28,6 +30,13 @@ struct DeviceChoice {
   int index = 0;                      // which matching device
 };
 
+/// What a device's driver counted of its traffic, in the driver's own terms (frames decoded,
+/// garbage bytes skipped, malformed frames or reports rejected, replies that never came…).
+struct DeviceIoCounts {
+  std::string device;  // "falcon", "5dt", "opengloves"
+  std::vector<std::pair<std::string, std::uint64_t>> counts;
+};
+
 struct OpenedDevices {
   std::unique_ptr<ForceDevice> force;
   std::shared_ptr<void> glove_keepalive;  // a simulated glove's twin
@@ -42,6 +51,10 @@ struct OpenedDevices {
 
   /// What a session needs of these devices (they must outlive the session).
   [[nodiscard]] SessionDevices session_devices() const;
+  /// Each driver's counters. Call from the thread that ran the session, once it has ended (the
+  /// force device's counters belong to the haptic thread while it runs; a glove's are published
+  /// by its I/O thread). An evdev device has none: the kernel delivers whole events.
+  [[nodiscard]] std::vector<DeviceIoCounts> io_counts() const;
 };
 
 /// The scripted hand of the simulated demo, device frame: descends onto the demo sphere, presses

@@ -128,6 +128,7 @@ bool EvdevForceJoystick::read(DeviceSample& out) noexcept {
   if (state_.load(std::memory_order_acquire) != DeviceState::ok) return false;
   std::array<InputEvent, 32> events{};
   bool frame = false;
+  std::int64_t frame_t_ns = 0;  // the kernel's stamp of the newest complete frame
   for (int rounds = 0; rounds < 4; ++rounds) {
     const IoResult r = transport_->read_events(events, 0);
     if (r.status == IoStatus::timeout) break;
@@ -136,17 +137,28 @@ bool EvdevForceJoystick::read(DeviceSample& out) noexcept {
                    std::memory_order_release);
       return false;
     }
-    for (std::size_t i = 0; i < r.bytes; ++i) frame |= acc_.apply(events[i]);
+    for (std::size_t i = 0; i < r.bytes; ++i) {
+      if (acc_.apply(events[i])) {
+        frame = true;
+        frame_t_ns = events[i].t_ns;
+      }
+    }
     if (r.bytes < events.size()) break;
   }
   const std::int64_t now = clock_.now_ns();
+  // A new frame is stamped when the kernel took it (its SYN_REPORT, on CLOCK_MONOTONIC, the
+  // clock of the loops): the time it waited to be read is part of its age. A stamp from another
+  // clock (the node's clock could not be set) or from the future is not believed. A stick
+  // reports only changes: an unchanged stick is still a fresh sample, as of now.
+  const bool kernel_stamp = frame && frame_t_ns > now - 1'000'000'000 && frame_t_ns <= now;
+  const std::int64_t t = kernel_stamp ? frame_t_ns : now;
   const InputState& s = acc_.state();
   const Vec3 p{s.axes[0] * opts_.workspace_half_m, -s.axes[1] * opts_.workspace_half_m, 0.0};
-  if (last_.valid && now > last_.t_ns) {
-    const double dt = static_cast<double>(now - last_.t_ns) * 1e-9;
+  if (last_.valid && t > last_.t_ns) {
+    const double dt = static_cast<double>(t - last_.t_ns) * 1e-9;
     last_.velocity_m_per_s = last_.velocity_m_per_s * 0.8 + ((p - last_.position_m) / dt) * 0.2;
   }
-  last_.t_ns = now;  // a stick reports only changes: an unchanged stick is still a fresh sample
+  last_.t_ns = t;
   last_.position_m = p;
   std::uint32_t buttons = 0;
   for (unsigned b = 0; b < 32; ++b)

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <ctime>
 #include <cstring>
 
 #include "evdev_raw.hpp"
@@ -51,6 +52,9 @@ class LibevdevTransport final : public EvdevTransport {
       ::close(use_fd);
       return -rc;
     }
+    // Events stamped on CLOCK_MONOTONIC, the clock every stage of the loops stamps with (the
+    // kernel's default is CLOCK_REALTIME, which steps with NTP).
+    (void)libevdev_set_clock_id(dev, CLOCK_MONOTONIC);
     fd_ = use_fd;
     dev_ = dev;
     fill_caps();

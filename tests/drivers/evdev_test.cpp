@@ -158,6 +158,35 @@ TEST(EvdevTwinForce, StickPositionAndConstantForce) {
   EXPECT_EQ(r.twin->effects_uploaded(), 1);
 }
 
+// A new stick frame is as old as the kernel's stamp on it: a frame that waited 3 ms to be read is
+// 3 ms old when read (input-to-force counts the wait). An unchanged stick is fresh as of the read;
+// a stamp from another clock (CLOCK_REALTIME, the node's default) is not believed.
+TEST(EvdevTwinForce, ASampleIsStampedWithItsFramesKernelTime) {
+  StickRig r({0.02, -0.01, 0});
+  ASSERT_TRUE(r.dev);
+  DeviceSample s;
+  ASSERT_TRUE(r.dev->read(s));
+  const std::uint64_t seq0 = s.seq;
+  const std::int64_t t_event = r.clock.now_ns();
+  r.twin->push({{t_event, ev::kAbs, ev::kAbsX, 20000}, {t_event, ev::kSyn, ev::kSynReport, 0}});
+  r.clock.advance_ns(3'000'000);
+  ASSERT_TRUE(r.dev->read(s));
+  EXPECT_GT(s.seq, seq0) << "a new frame";
+  EXPECT_EQ(s.t_ns, t_event) << "stamped when the kernel took it, not when it was read";
+  EXPECT_NEAR(s.position_m.x, 20000.0 / 32767.0 * 0.05, 2e-3);
+
+  r.clock.advance_ns(1'000'000);
+  ASSERT_TRUE(r.dev->read(s));
+  EXPECT_EQ(s.t_ns, r.clock.now_ns()) << "an unchanged stick is fresh as of the read";
+
+  const std::int64_t wall = 1'760'000'000'000'000'000;  // a CLOCK_REALTIME stamp of 2025
+  r.twin->push({{wall, ev::kAbs, ev::kAbsX, 10000}, {wall, ev::kSyn, ev::kSynReport, 0}});
+  r.clock.advance_ns(1'000'000);
+  ASSERT_TRUE(r.dev->read(s));
+  EXPECT_EQ(s.t_ns, r.clock.now_ns()) << "a stamp from another clock is not believed";
+  EXPECT_TRUE(std::isfinite(s.velocity_m_per_s.x));
+}
+
 TEST(EvdevTwinForce, CentringSpringIsUploaded) {
   EvdevJoystickOptions jo;
   jo.centring_spring01 = 0.5;

@@ -182,9 +182,11 @@ TEST(EvdevUinput, RealKernelPathReadsTheStickAndUploadsForces) {
   EXPECT_TRUE(spring);
 
   // Stick half right, a quarter pushed away (ABS_Y negative).
+  const std::int64_t t_emit = clock.now_ns();
   stick.emit(EV_ABS, ABS_X, 16384);
   stick.emit(EV_ABS, ABS_Y, -8192);
   stick.emit(EV_SYN, SYN_REPORT, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));  // the frame waits to be read
   DeviceSample s;
   bool got = false;
   for (int i = 0; i < 200 && !got; ++i) {
@@ -194,6 +196,9 @@ TEST(EvdevUinput, RealKernelPathReadsTheStickAndUploadsForces) {
   ASSERT_TRUE(got) << "no stick event came through the kernel node";
   EXPECT_NEAR(s.position_m.x, 0.025, 1e-4);
   EXPECT_NEAR(s.position_m.y, 0.0125, 1e-4);
+  // Stamped by the kernel on CLOCK_MONOTONIC when the frame was made, not when it was read.
+  EXPECT_GE(s.t_ns, t_emit);
+  EXPECT_LT(s.t_ns, t_emit + 15'000'000) << "the 20 ms the frame waited are part of its age";
 
   // A force to the right updates the same effect in place (same id), level = full scale at 2 N.
   const std::size_t before = stick.uploads().size();

@@ -131,6 +131,7 @@ Status FalconDevice::load_firmware_once() {
   std::array<std::uint8_t, boot::kChunkBytes> echo{};
   const std::span<const std::uint8_t> fw(opts_.firmware);
   for (std::size_t pos = 0; pos < fw.size(); pos += boot::kChunkBytes) {
+    if (cancelled()) return cancelled_error();
     const auto chunk = fw.subspan(pos, std::min(boot::kChunkBytes, fw.size() - pos));
     if (Status s = write_all(chunk); !s) return s;
     const auto back = std::span(echo).first(chunk.size());
@@ -158,6 +159,7 @@ Status FalconDevice::home() {
   c.leds = kLedBlue;
   const std::int64_t max_frames = opts_.homing_timeout_ns / 1'000'000 + 1;
   for (std::int64_t i = 0; i < max_frames && clock_.now_ns() <= deadline; ++i) {
+    if (cancelled()) return cancelled_error();
     const Frame f = encode_command(c);
     if (Status s = write_all(f); !s) return s;
     Reply st;
@@ -177,6 +179,7 @@ Status FalconDevice::bring_up() {
   std::string last_error;
   bool loaded = false;
   for (int attempt = 1; attempt <= opts_.firmware_retries; ++attempt) {
+    if (cancelled()) return cancelled_error();
     stats_.firmware_attempts = attempt;
     Status s = load_firmware_once();
     if (s) {
@@ -184,6 +187,7 @@ Status FalconDevice::bring_up() {
       break;
     }
     last_error = s.error().message;
+    if (cancelled()) return s;
     if (last_error.find(std::string(to_string(IoStatus::access))) != std::string::npos ||
         last_error.find(std::string(to_string(IoStatus::disconnected))) != std::string::npos)
       return s;  // retrying cannot help
@@ -200,12 +204,19 @@ Status FalconDevice::bring_up() {
   return Ok{};
 }
 
-Status FalconDevice::reconnect() {
+Status FalconDevice::reconnect(const std::function<bool()>& cancelled_fn) {
   const DeviceState s = state_.load(std::memory_order_acquire);
   if (s == DeviceState::ok || s == DeviceState::stale) return Ok{};
   const IoStatus r = transport_->reopen();
   if (r != IoStatus::ok) return open_error(r, "reopen");
-  return bring_up();
+  cancel_ = &cancelled_fn;
+  Status st = bring_up();
+  cancel_ = nullptr;
+  return st;
+}
+
+Status FalconDevice::cancelled_error() const {
+  return Error{"falcon (" + transport_->describe() + "): reconnect cancelled"};
 }
 
 void FalconDevice::fail(IoStatus s) noexcept {

@@ -142,9 +142,10 @@ Result<OpenedDevices> open_devices(const DeviceChoice& choice, Clock& clock) {
     return Error{"unknown force device '" + choice.force + "' (expected sim, falcon or evdev:PATH)"};
   }
   if (auto* falcon = dynamic_cast<drivers::FalconDevice*>(out.force.get())) {
-    out.reconnect = [falcon] { return falcon->reconnect().ok(); };
+    out.reconnect = [falcon](const std::function<bool()>& cancelled) { return falcon->reconnect(cancelled).ok(); };
   } else if (auto* joy = dynamic_cast<drivers::EvdevForceJoystick*>(out.force.get())) {
-    out.reconnect = [joy] { return joy->reconnect().ok(); };
+    // Reopening a node and uploading two effects: a few system calls, nothing to cancel.
+    out.reconnect = [joy](const std::function<bool()>&) { return joy->reconnect().ok(); };
   }
 
   // The glove, read on its own I/O thread.

@@ -488,15 +488,20 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
   std::int64_t next_status = t_start + kStatusPeriodNs;
   StatusMeter meter(t_start);
   std::int64_t next_reconnect = 0;
-  while (!stop.load(std::memory_order_acquire) && clock.now_ns() < end_ns &&
-         !shared.window_closed.load(std::memory_order_acquire)) {
+  // The session ends on Ctrl-C, at its duration or when the window closes; a reconnect in progress
+  // (a firmware load, arms waiting to be homed) gives up then rather than hold the session open.
+  const std::function<bool()> ending = [&] {
+    return stop.load(std::memory_order_acquire) || clock.now_ns() >= end_ns ||
+           shared.window_closed.load(std::memory_order_acquire);
+  };
+  while (!ending()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
     drain_trace();
     const Snapshot& s = to_supervisor.read();
     const std::int64_t now = clock.now_ns();
     if ((s.device_state == DeviceState::lost || s.device_state == DeviceState::error) && devices.reconnect &&
         now >= next_reconnect) {
-      devices.reconnect();
+      devices.reconnect(ending);
       next_reconnect = now + 200'000'000;
     }
     if (opt.status_line && now >= next_status) {

@@ -50,7 +50,7 @@ void FalconTwin::apply_bus_events() noexcept {
       boot_fill_ = 0;
       dtr_ = false;
       baud_ = 9600;
-      homed_mask_ = opts_.start_homed ? 0x7 : 0;
+      homed_mask_ = opts_.start_homed && !homing_blocked_.load(std::memory_order_acquire) ? 0x7 : 0;
     }
   }
 }
@@ -110,7 +110,7 @@ IoResult FalconTwin::control(std::uint8_t request_type, std::uint8_t request, st
         if (dtr && !dtr_) {  // DTR rising edge resets the microcontroller into its boot loader
           mode_ = Mode::boot;
           boot_fill_ = 0;
-          homed_mask_ = opts_.start_homed ? 0x7 : 0;
+          homed_mask_ = opts_.start_homed && !homing_blocked_.load(std::memory_order_acquire) ? 0x7 : 0;
           command_ = Command{};
         }
         dtr_ = dtr;
@@ -175,7 +175,7 @@ void FalconTwin::on_command(const Command& c) {
   // Homing: with the homing bit set, an arm passing its index angle gets referenced.
   Angles th{};
   const bool reach = kin_.inverse(p_, th);
-  if (c.homing && reach)
+  if (c.homing && reach && !homing_blocked_.load(std::memory_order_acquire))
     for (int i = 0; i < 3; ++i)
       if (opts_.auto_home || std::abs(th[i] - index_angle_rad_[i]) < 0.01) homed_mask_ = static_cast<std::uint8_t>(homed_mask_ | (1 << i));
   Reply r;
@@ -270,6 +270,7 @@ void FalconTwin::replug() {
 }
 
 void FalconTwin::set_stall(bool s) { stalled_.store(s, std::memory_order_release); }
+void FalconTwin::set_homing_blocked(bool b) { homing_blocked_.store(b, std::memory_order_release); }
 void FalconTwin::inject_garbage(int n) { garbage_frames_.store(std::max(0, n), std::memory_order_relaxed); }
 void FalconTwin::set_short_reads(bool on) { short_reads_.store(on, std::memory_order_relaxed); }
 void FalconTwin::set_permission_denied(bool d) {

@@ -196,6 +196,31 @@ TEST(FalconTwinFaults, UnplugIsReportedWithinOneReadAndReplugResumes) {
   EXPECT_LT(norm(s.position_m - Vec3{0.01, 0, 0}), 1e-3);
 }
 
+// A reconnect asked to give up (its session is ending) stops at its next step (here in the middle
+// of the firmware load); the device stays lost, and a later reconnect brings it back. Asked never,
+// with arms that will not home, it would wait out the 10 s homing timeout.
+TEST(FalconTwinFaults, AReconnectGivesUpWhenCancelled) {
+  Rig r;
+  { const Status st = r.open(hand_at({0.01, 0, 0})); ASSERT_TRUE(st.ok()) << st.error().message; }
+  DeviceSample s;
+  r.twin->set_homing_blocked(true);
+  r.twin->unplug();
+  EXPECT_FALSE(r.dev->read(s));
+  r.twin->replug();
+  int asked = 0;
+  const Status st = r.dev->reconnect([&] { return ++asked > 3; });  // gives up at its fourth question
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.error().message.find("reconnect cancelled"), std::string::npos) << st.error().message;
+  EXPECT_GE(asked, 4);
+  EXPECT_LE(asked, 5) << "it went on after being told to stop";
+  EXPECT_NE(r.dev->state(), DeviceState::ok);
+  EXPECT_FALSE(r.dev->read(s));
+  r.twin->set_homing_blocked(false);
+  ASSERT_TRUE(r.dev->reconnect().ok());
+  EXPECT_TRUE(r.tick(s));
+  EXPECT_EQ(r.dev->state(), DeviceState::ok);
+}
+
 TEST(FalconTwinFaults, StallIsAnErrorAndReconnectRecovers) {
   Rig r;
   { const Status st = r.open(hand_at({})); ASSERT_TRUE(st.ok()) << st.error().message; }

@@ -41,8 +41,8 @@ struct FaultRun {
     opt.render_hz = 30;
     opt.record_ticks = true;
   }
+  std::atomic<bool> stop{false};  // the session's Ctrl-C
   Result<SessionReport> run(const std::function<void(FaultRun&)>& script) {
-    std::atomic<bool> stop{false};
     std::thread faults([&] {
       script(*this);
       at(opt.duration_s - 0.05);  // the motors watched to the end
@@ -146,6 +146,33 @@ TEST(Faults, UnpluggedForceDeviceGetsZeroForceWithinOneTickAndReplugResumes) {
   EXPECT_LE(r->motion_to_photon_ns.count() + frames_while_lost, r->frames);
   EXPECT_LT(r->motion_to_photon_ns.quantile(0.99), 200e6);
   EXPECT_LE(r->max_force_n, r->max_force_limit_n);
+}
+
+// Ctrl-C while a replugged Falcon waits for its user to home the arms (a real one left alone
+// waits up to 10 s): the reconnect gives up and the session ends at once, the device still lost.
+TEST(Faults, CtrlCWhileTheReplugedDeviceWaitsToBeHomedEndsTheSessionAtOnce) {
+  FaultRun fr(0.0);  // open-ended: only the stop ends it
+  fr.opt.tick_log_s = 10;
+  std::int64_t t_stop = 0;
+  int loads_before = 0;
+  auto r = fr.run([&](FaultRun& f) {
+    f.at(0.8);
+    loads_before = f.dev.twin->firmware_loads_started();
+    f.dev.twin->set_homing_blocked(true);
+    f.dev.twin->unplug();
+    f.at(1.0);
+    f.dev.twin->replug();
+    f.at(2.0);  // the supervisor's reconnect is waiting on the arms by now
+    t_stop = MonotonicClock::instance().now_ns();
+    f.stop = true;
+  });
+  const std::int64_t t_end = MonotonicClock::instance().now_ns();
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_GT(fr.dev.twin->firmware_loads_started(), loads_before) << "a reconnect had begun after the replug";
+  EXPECT_LT(t_end - t_stop, 1'000'000'000) << "the session waited for the homing";
+  ASSERT_FALSE(r->ticks.empty());
+  EXPECT_NE(r->ticks.back().state, DeviceState::ok) << "the device was still being brought back";
+  EXPECT_EQ(r->ticks.back().force_n, (Vec3{}));
 }
 
 TEST(Faults, GarbageFromTheDeviceIsRejectedWithoutAForceSpike) {

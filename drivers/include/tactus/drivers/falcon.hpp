@@ -9,6 +9,7 @@
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -66,7 +67,10 @@ class FalconDevice final : public ForceDevice {
 
   /// After state() == lost or error: reopens the transport, reloads the firmware, homes. Not
   /// real-time; call from a supervisor thread while the haptic thread keeps calling read().
-  [[nodiscard]] Status reconnect();
+  /// `cancelled`, when given, is asked between the steps (every firmware chunk, every homing
+  /// frame): once it says true the reconnect gives up at once (the device stays lost), so a
+  /// session being stopped does not wait for a firmware load or for a user to home the arms.
+  [[nodiscard]] Status reconnect(const std::function<bool()>& cancelled = {});
   void set_leds(std::uint8_t leds) noexcept { leds_.store(leds, std::memory_order_relaxed); }
   /// Counters (read them from the haptic thread, or after it stopped).
   [[nodiscard]] const FalconStats& stats() const noexcept { return stats_; }
@@ -87,6 +91,8 @@ class FalconDevice final : public ForceDevice {
   IoStatus receive_reply(falcon::Reply& out, std::int64_t budget_us, int max_reads,
                          std::int64_t* t_arrived = nullptr) noexcept;
   void fail(IoStatus s) noexcept;
+  [[nodiscard]] bool cancelled() const { return cancel_ != nullptr && *cancel_ && (*cancel_)(); }
+  [[nodiscard]] Status cancelled_error() const;
   Status open_error(IoStatus s, const char* step) const;
 
   std::unique_ptr<UsbTransport> transport_;
@@ -104,6 +110,7 @@ class FalconDevice final : public ForceDevice {
   Vec3 last_position_{};
   bool have_position_ = false;
   FalconStats stats_{};
+  const std::function<bool()>* cancel_ = nullptr;  // during reconnect() only
 };
 
 /// Opens the `index`-th Falcon (0403:cb48) on the USB bus through libusb, claims interface 0.

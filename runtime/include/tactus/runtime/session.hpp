@@ -145,8 +145,9 @@ struct SessionDevices {
   HandPoseSource* glove = nullptr;     // optional
   FingerForceActuator* finger_servos = nullptr;  // the glove's finger servos, when it has them
   DeviceMapping mapping;
-  /// Called from a supervisor thread when the force device reports lost; may reconnect it.
-  std::function<bool()> reconnect;
+  /// Called from a supervisor thread when the force device reports lost; may reconnect it. It
+  /// asks `cancelled` between its steps and gives up once it says true (the session is ending).
+  std::function<bool(const std::function<bool()>& cancelled)> reconnect;
   /// Called just before the haptic loop starts (starts a simulated device's script).
   std::function<void()> on_start;
   /// A simulated device's ground-truth position (device frame), recorded with each tick so that

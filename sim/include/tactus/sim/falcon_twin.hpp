@@ -83,6 +83,9 @@ class FalconTwin final : public drivers::UsbTransport {
   void replug();                     // back on the bus: reopen() succeeds, firmware must be reloaded
   void set_stall(bool stalled);      // bulk transfers fail with `stall`
   void inject_garbage(int n_frames); // the next n replies are corrupted bytes
+  /// The user does not move the grip: no arm reaches its index mark, and after a power event
+  /// the arms stay unhomed (as a real Falcon replugged and left alone).
+  void set_homing_blocked(bool blocked);
   void set_short_reads(bool on);     // each bulk read returns at most a few data bytes
   void set_permission_denied(bool denied);  // transfers and reopen() fail with `access` until cleared
   void set_added_latency_ns(std::int64_t latency_ns);
@@ -124,6 +127,7 @@ class FalconTwin final : public drivers::UsbTransport {
   drivers::falcon::Kinematics kin_;
   // bus and faults: switched from any thread
   std::atomic<bool> plugged_{true}, opened_{true}, stalled_{false}, denied_{false}, short_reads_{false};
+  std::atomic<bool> homing_blocked_{false};
   std::atomic<int> garbage_frames_{0};
   std::atomic<std::int64_t> added_latency_ns_{0};
   std::atomic<std::uint32_t> unplugs_{0}, replugs_{0};  // power events, applied by the next transfer

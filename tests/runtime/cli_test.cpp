@@ -626,6 +626,67 @@ TEST(Replay, BadPathFileNamesTheRowAndColumn) {
   std::filesystem::remove_all(dir);
 }
 
+// A scene file of the user's own with a touchable OBJ mesh, found relative to the scene file: the
+// haptic loop feels it (the scripted hand presses into the box's top) and the frame shows it.
+TEST(Slice, ASceneWithATouchableObjMeshIsFeltAndDrawn) {
+  const auto dir = std::filesystem::temp_directory_path() / ("tactus_obj_scene_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "meshes");
+  {
+    // A closed box, x and z in ±4 cm, y from -3 to 4 cm, faces counter-clockwise from outside.
+    std::ofstream obj(dir / "meshes" / "box.obj");
+    obj << "# box\n"
+           "v -0.04 -0.03 -0.04\nv 0.04 -0.03 -0.04\nv 0.04 -0.03 0.04\nv -0.04 -0.03 0.04\n"
+           "v -0.04 0.04 -0.04\nv 0.04 0.04 -0.04\nv 0.04 0.04 0.04\nv -0.04 0.04 0.04\n"
+           "f 5 8 7\nf 5 7 6\nf 1 2 3\nf 1 3 4\nf 4 3 7\nf 4 7 8\n"
+           "f 1 5 6\nf 1 6 2\nf 2 6 7\nf 2 7 3\nf 1 4 8\nf 1 8 5\n";
+    std::ofstream scene(dir / "box.json");
+    scene << R"({
+  "camera": {"position": [0, 0.15, 0.3], "target": [0, 0.005, 0], "up": [0, 1, 0], "fov_y_deg": 50, "near": 0.01, "far": 5},
+  "ambient": [0.1, 0.1, 0.1],
+  "lights": [{"type": "point", "position": [0.2, 0.4, 0.4], "intensity": [1, 1, 1], "attenuation": [1, 0, 0]}],
+  "shading": "phong",
+  "haptics": {"proxy_radius": 0.002},
+  "objects": [
+    {"name": "box", "mesh": {"file": "meshes/box.obj"},
+     "material": {"ka": [0.1, 0.5, 0.1], "kd": [0.1, 0.8, 0.1], "ks": [0.2, 0.2, 0.2], "shininess": 16},
+     "haptic": {"stiffness": 800, "damping": 1, "static_friction": 0.2, "dynamic_friction": 0.1}}
+  ]
+})";
+  }
+  // Run from elsewhere: the mesh is found next to the scene file, not in the working directory.
+  const RunResult r = run("run --scene " + (dir / "box.json").string() + " --sim --headless --duration 2.5 --width 160 "
+                          "--height 120 --out " + (dir / "out").string() + " --trace " + (dir / "t.csv").string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::ifstream jf(dir / "out" / "run.json");
+  ASSERT_TRUE(jf.good());
+  const auto j = nlohmann::json::parse(jf);
+  EXPECT_GT(j.at("max_force_n").get<double>(), 0.5) << "the hand pressed into the box's top";
+  EXPECT_LE(j.at("max_force_n").get<double>(), j.at("max_force_limit_n").get<double>());
+  std::ifstream csv(dir / "t.csv");
+  std::string line;
+  std::getline(csv, line);
+  std::size_t touching = 0, rows = 0;
+  while (std::getline(csv, line)) {
+    ++rows;
+    const auto cells = split(line, ',');
+    ASSERT_GT(cells.size(), 10u);
+    touching += std::stoi(cells[10]) > 0;  // contacts
+  }
+  EXPECT_GT(touching, rows / 4) << "in contact for most of the run after the descent";
+
+  int w = 0, h = 0, n = 0;
+  unsigned char* px = stbi_load((dir / "out" / "frame.png").string().c_str(), &w, &h, &n, 3);
+  ASSERT_NE(px, nullptr);
+  const int x = w / 2, y = h / 2;  // the box's front face (the hand and the markers are over its top)
+  const int red = px[(y * w + x) * 3], green = px[(y * w + x) * 3 + 1], blue = px[(y * w + x) * 3 + 2];
+  EXPECT_GT(green, 60) << "the lit green box";
+  EXPECT_GT(green, 2 * red);
+  EXPECT_GT(green, 2 * blue);
+  stbi_image_free(px);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Slice, HeadlessRunWritesLitSphereAndNearKilohertzReport) {
   const auto out = std::filesystem::temp_directory_path() / ("tactus_slice_" + std::to_string(::getpid()));
   std::filesystem::remove_all(out);

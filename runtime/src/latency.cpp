@@ -172,10 +172,13 @@ std::optional<double> motion_aligned_delay_ns(const std::vector<TickRecord>& tic
     const double u = span > 0 ? (time_ns - static_cast<double>(a->t_force_ns)) / span : 0.0;
     return a->true_device_m + (b->true_device_m - a->true_device_m) * u;
   };
-  auto cost = [&](double delay_ns) {
+  // The mean squared distance between the first `used` measured positions and the truth shifted
+  // by the delay.
+  auto cost = [&](double delay_ns, std::size_t used) {
     double sse = 0.0;
     std::size_t n = 0, hint = 0;
-    for (const Measured& x : m) {
+    for (std::size_t i = 0; i < used; ++i) {
+      const Measured& x = m[i];
       const auto p = truth_at(x.t_ns - delay_ns, hint);
       if (!p) continue;
       const Vec3 d = x.p - *p;
@@ -184,10 +187,13 @@ std::optional<double> motion_aligned_delay_ns(const std::vector<TickRecord>& tic
     }
     return n > 100 ? sse / static_cast<double>(n) : INFINITY;
   };
-  // Coarse scan 0..30 ms in 20 µs steps, then golden-section refinement around the best.
+  // Coarse scan 0..30 ms in 20 µs steps over the first 20 s of samples (the delay is one for the
+  // run; 1500 steps over a 10-minute log took 8 s), then golden-section refinement around the
+  // best over all of them.
+  const std::size_t coarse_used = std::min<std::size_t>(m.size(), 20'000);
   double best = 0.0, best_cost = INFINITY;
   for (double d = 0.0; d <= 30e6; d += 20e3) {
-    const double c = cost(d);
+    const double c = cost(d, coarse_used);
     if (c < best_cost) {
       best_cost = c;
       best = d;
@@ -197,20 +203,20 @@ std::optional<double> motion_aligned_delay_ns(const std::vector<TickRecord>& tic
   double lo = std::max(0.0, best - 40e3), hi = best + 40e3;
   const double g = (std::sqrt(5.0) - 1.0) / 2.0;
   double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
-  double c1 = cost(x1), c2 = cost(x2);
+  double c1 = cost(x1, m.size()), c2 = cost(x2, m.size());
   for (int i = 0; i < 40; ++i) {
     if (c1 < c2) {
       hi = x2;
       x2 = x1;
       c2 = c1;
       x1 = hi - g * (hi - lo);
-      c1 = cost(x1);
+      c1 = cost(x1, m.size());
     } else {
       lo = x1;
       x1 = x2;
       c1 = c2;
       x2 = lo + g * (hi - lo);
-      c2 = cost(x2);
+      c2 = cost(x2, m.size());
     }
   }
   return (lo + hi) / 2.0;

@@ -154,9 +154,18 @@ bool EvdevForceJoystick::read(DeviceSample& out) noexcept {
   const std::int64_t t = kernel_stamp ? frame_t_ns : now;
   const InputState& s = acc_.state();
   const Vec3 p{s.axes[0] * opts_.workspace_half_m, -s.axes[1] * opts_.workspace_half_m, 0.0};
-  if (last_.valid && t > last_.t_ns) {
-    const double dt = static_cast<double>(t - last_.t_ns) * 1e-9;
-    last_.velocity_m_per_s = last_.velocity_m_per_s * 0.8 + ((p - last_.position_m) / dt) * 0.2;
+  // Velocity from one stick frame to the next, each at its own stamp (the reads between them
+  // see no motion: dividing a frame's step by the time since the last read would count the whole
+  // step in a sliver of time). A stick that has reported nothing for 50 ms is not moving.
+  if (frame) {
+    if (frame_t_ns_ >= 0 && t > frame_t_ns_) {
+      const double dt = static_cast<double>(t - frame_t_ns_) * 1e-9;
+      last_.velocity_m_per_s = last_.velocity_m_per_s * 0.5 + ((p - frame_p_) / dt) * 0.5;
+    }
+    frame_t_ns_ = t;
+    frame_p_ = p;
+  } else if (frame_t_ns_ >= 0 && now - frame_t_ns_ > 50'000'000) {
+    last_.velocity_m_per_s = Vec3{};
   }
   last_.t_ns = t;
   last_.position_m = p;
@@ -188,6 +197,8 @@ Status EvdevForceJoystick::reconnect() {
   if (IoStatus s = transport_->reopen(); s != IoStatus::ok)
     return Error{"evdev (" + transport_->describe() + "): reopen: " + std::string(to_string(s))};
   if (Status s = upload_effects(); !s) return s;
+  frame_t_ns_ = -1;  // the haptic thread does not read a lost device: no race on these
+  last_.velocity_m_per_s = Vec3{};
   state_.store(DeviceState::ok, std::memory_order_release);
   return Ok{};
 }

@@ -264,8 +264,8 @@ void add_latency_command(CLI::App& app, int& exit_code) {
   sub->add_option("--csv", flags->csv, "Per-tick samples as CSV, streamed while the loops run (the same file as --trace)");
   sub->add_option("--keep-ticks", flags->keep_ticks_s,
                   "Seconds of ticks and frames kept in memory for the transport-delay alignment and "
-                  "--trace-events (the table and --csv cover the whole run)")
-      ->check(CLI::Range(1.0, 86400.0));
+                  "--trace-events (the table and --csv cover the whole run; at most an hour, ~490 MB at 1 kHz)")
+      ->check(CLI::Range(1.0, 3600.0));
   sub->add_option("--trace-events", flags->trace_events, "Timeline as trace-event JSON (Perfetto, chrome://tracing)");
   sub->add_option("--svg", flags->svg, "Histograms as SVG: period error (with cyclictest's), tick compute, input to force, motion to photon, frame time");
   sub->add_option("--stall-render", flags->stall_render_ms, "Fault: stall the render loop once for MS milliseconds, mid-run")

@@ -190,7 +190,8 @@ std::optional<double> motion_aligned_delay_ns(const std::vector<TickRecord>& tic
   // Coarse scan 0..30 ms in 20 µs steps over the first 20 s of samples (the delay is one for the
   // run; 1500 steps over a 10-minute log took 8 s), then golden-section refinement around the
   // best over all of them.
-  const std::size_t coarse_used = std::min<std::size_t>(m.size(), 20'000);
+  std::size_t coarse_used = 0;
+  while (coarse_used < m.size() && m[coarse_used].t_ns - m.front().t_ns <= 20e9) ++coarse_used;
   double best = 0.0, best_cost = INFINITY;
   for (double d = 0.0; d <= 30e6; d += 20e3) {
     const double c = cost(d, coarse_used);

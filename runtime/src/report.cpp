@@ -117,6 +117,13 @@ TickCsvWriter::~TickCsvWriter() {
   if (f_ != nullptr) (void)close();
 }
 
+void TickCsvWriter::discard() noexcept {
+  if (f_ == nullptr) return;
+  std::fclose(std::exchange(f_, nullptr));
+  std::error_code ec;
+  std::filesystem::remove(path_.string() + ".tmp", ec);
+}
+
 void TickCsvWriter::write(const TickRecord& r) {
   if (f_ == nullptr) return;
   if (t0_ < 0) t0_ = r.t_wake_ns;

@@ -4,6 +4,7 @@
 #include "tactus/runtime/report.hpp"
 
 #include <algorithm>
+#include <new>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -366,6 +367,9 @@ void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, Tr
     res.adaptive.paying_error_px = st.paying_error_px;
   }
   res.hz = (res.frames > 1 && last > first) ? static_cast<double>(res.frames - 1) * 1e9 / static_cast<double>(last - first) : 0.0;
+  // A window whose swap does not wait for a slower monitor (no vsync, a virtual display) ran at
+  // the rate asked for: that is the rate it paced itself to.
+  if (window && res.target_hz < opt.render_hz && res.hz > res.target_hz * 1.1) res.target_hz = opt.render_hz;
   if (opt.keep_last_frame && !opt.out_dir.empty()) {
     const int w = window ? window->width() : opt.width;
     const int h = window ? window->height() : opt.height;
@@ -402,8 +406,8 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
   if (devices.force == nullptr) return Error{"no force device"};
   if (!(opt.haptic_hz >= 100.0 && opt.haptic_hz <= 20000.0)) return Error{"haptic rate must be in [100, 20000] Hz"};
   if (!(opt.render_hz >= 1.0 && opt.render_hz <= 500.0)) return Error{"render rate must be in [1, 500] Hz"};
-  if (opt.record_ticks && !(opt.tick_log_s >= 1.0 && opt.tick_log_s <= 86400.0))
-    return Error{"the tick log must keep between 1 and 86400 s"};
+  if (opt.record_ticks && !(opt.tick_log_s >= 1.0 && opt.tick_log_s <= 3600.0))
+    return Error{"the tick log must keep between 1 and 3600 s"};
 
   haptics::WorldOptions wo;
   wo.device = devices.force->info();
@@ -414,7 +418,15 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
   TripleBuffer<Snapshot> to_render, to_supervisor;
   SessionReport report;
   // The tick log is preallocated (a tick never allocates): ticks past it are not recorded.
-  if (opt.record_ticks) report.ticks.reserve(log_capacity(opt, opt.haptic_hz));
+  if (opt.record_ticks) {
+    const std::size_t n = log_capacity(opt, opt.haptic_hz);
+    try {
+      report.ticks.reserve(n);
+    } catch (const std::bad_alloc&) {
+      return Error{"cannot keep " + std::to_string(n) + " ticks (" + std::to_string(n * sizeof(TickRecord) >> 20) +
+                   " MiB) in memory: keep fewer seconds of them"};
+    }
+  }
   HapticPipeline hs(std::move(world).value(), devices.force, devices.mapping, clock, 1.0 / opt.haptic_hz,
                     opt.watchdog_ns, to_render, to_supervisor, opt.record_ticks ? &report.ticks : nullptr);
   hs.truth = devices.truth;
@@ -461,6 +473,7 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
   // with nothing on screen).
   if (!rres.error.empty()) {
     render_thread.join();
+    if (trace) trace->discard();
     return Error{"render: " + rres.error};
   }
 

@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 #include "evdev_raw.hpp"
 #include "tactus/drivers/evdev.hpp"
@@ -185,6 +187,39 @@ TEST(EvdevTwinForce, ASampleIsStampedWithItsFramesKernelTime) {
   ASSERT_TRUE(r.dev->read(s));
   EXPECT_EQ(s.t_ns, r.clock.now_ns()) << "a stamp from another clock is not believed";
   EXPECT_TRUE(std::isfinite(s.velocity_m_per_s.x));
+}
+
+// A stick moving at 10 cm/s that reports a frame every 8 ms (a 125 Hz USB poll), read every 1 ms
+// by the haptic loop, each frame landing just after a read: the velocity is the stick's, not a
+// frame's step divided by the sliver since the read before it; and it is zero once the stick
+// stops reporting.
+TEST(EvdevTwinForce, VelocityFollowsTheStickAcrossReadsBetweenFrames) {
+  StickRig r({0.0, 0.0, 0});
+  ASSERT_TRUE(r.dev);
+  DeviceSample s;
+  ASSERT_TRUE(r.dev->read(s));
+  const double speed = 0.1, half = 0.05;  // m/s; the stick's ±1 maps to ±5 cm
+  double max_v = 0.0;
+  std::vector<double> late;
+  for (int ms = 1; ms <= 400; ++ms) {
+    r.clock.advance_ns(1'000'000);
+    if (ms % 8 == 0) {
+      const std::int64_t t = r.clock.now_ns() - 20'000;  // 20 µs before this read
+      const double x = speed * static_cast<double>(ms) * 1e-3;
+      const auto v = static_cast<std::int32_t>(std::lround(x / half * 32767.0));
+      r.twin->push({{t, ev::kAbs, ev::kAbsX, v}, {t, ev::kSyn, ev::kSynReport, 0}});
+    }
+    ASSERT_TRUE(r.dev->read(s));
+    max_v = std::max(max_v, std::abs(s.velocity_m_per_s.x));
+    if (ms > 100) late.push_back(s.velocity_m_per_s.x);
+  }
+  EXPECT_LT(max_v, 2.0 * speed) << "a frame's step divided by the time since the last read";
+  for (const double v : late) EXPECT_NEAR(v, speed, 0.3 * speed);
+  for (int ms = 0; ms < 60; ++ms) {
+    r.clock.advance_ns(1'000'000);
+    ASSERT_TRUE(r.dev->read(s));
+  }
+  EXPECT_EQ(s.velocity_m_per_s.x, 0.0) << "a stick that stopped reporting has stopped";
 }
 
 TEST(EvdevTwinForce, CentringSpringIsUploaded) {

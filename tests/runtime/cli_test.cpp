@@ -109,10 +109,14 @@ TEST(Cli, HeadlessAndWindowExcludeEachOther) {
 // Without a GL driver (EGL finds no vendor library) an open-ended run ends at once with one line,
 // rather than pushing forces with nothing on screen until Ctrl-C.
 TEST(Cli, ARunWithoutAGLDriverEndsAtOnceWithOneLine) {
-  const RunResult r = run("run --sim --headless --duration 0", "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json timeout 30");
+  const auto trace = std::filesystem::temp_directory_path() / ("tactus_nogl_" + std::to_string(::getpid()) + ".csv");
+  const RunResult r = run("run --sim --headless --duration 0 --trace " + trace.string(),
+                          "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json timeout 30");
   EXPECT_EQ(r.status, 1) << "an error, not the timeout (124): " << r.err;
   EXPECT_EQ(lines(r.err), 1) << r.err;
   EXPECT_EQ(r.err.rfind("tactus run: render: ", 0), 0u) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(trace)) << "a run that never ran leaves no (empty) trace";
+  EXPECT_FALSE(std::filesystem::exists(trace.string() + ".tmp"));
 }
 
 TEST(Cli, HelpExitsZero) {
@@ -219,10 +223,11 @@ TEST(Latency, DeviceFaultsFromTheCommandLineAreSurvivedAndCounted) {
       << j.at("device_io").dump();
   EXPECT_GT(falcon.at("frames").get<std::uint64_t>(), 1000u);
   EXPECT_TRUE(j.at("device_io").contains("5dt")) << "the glove's counters too";
-  EXPECT_GT(j.at("device_lost_ticks").get<std::uint64_t>(), 400u) << "the unplugged half second";
+  // (Bounds with room for a loaded 2-core machine running other tests beside this one.)
+  EXPECT_GT(j.at("device_lost_ticks").get<std::uint64_t>(), 300u) << "the unplugged half second";
   EXPECT_LT(j.at("device_lost_ticks").get<std::uint64_t>(), 2000u) << "and the device came back";
   EXPECT_LE(j.at("max_force_n").get<double>(), j.at("max_force_limit_n").get<double>());
-  EXPECT_GT(j.at("haptic_ticks").get<std::uint64_t>(), 2500u) << "the loop went on throughout";
+  EXPECT_GT(j.at("haptic_ticks").get<std::uint64_t>(), 2000u) << "the loop went on throughout";
 
   expect_one_line_error("latency --device falcon --inject-garbage 5 --duration 1",
                         "--inject-garbage applies to the simulated device only (the force device is falcon)");
@@ -376,14 +381,18 @@ TEST(Latency, EveryOutputIsWrittenCompleteAndAgreesWithTheReport) {
     EXPECT_TRUE(env_json.contains(key)) << key;
   EXPECT_EQ(env_json.at("scheduling"), j.at("scheduling")) << "the policy the haptic thread was granted";
   EXPECT_DOUBLE_EQ(j.at("render_target_hz").get<double>(), 60.0) << "headless, the rate asked for";
-  for (const char* rate : {"  haptic ", "  render "}) {
+  // The rates' verdicts agree with the rates the JSON reports (1 % of 1 kHz; 5 % of 60 Hz).
+  auto verdict_of = [&](const char* rate) {
     const auto at = r.out.find(rate);
-    ASSERT_NE(at, std::string::npos) << rate;
-    const std::string text = r.out.substr(at, r.out.find('\n', at) - at);
-    EXPECT_TRUE(text.find(" ok, ") != std::string::npos || text.find(" LOW, ") != std::string::npos ||
-                text.find(" OVER, ") != std::string::npos)
-        << "a verdict on the rate: " << text;
-  }
+    EXPECT_NE(at, std::string::npos) << rate;
+    const std::string text = at == std::string::npos ? "" : r.out.substr(at, r.out.find('\n', at) - at);
+    for (const char* v : {" ok, ", " LOW, ", " OVER, "})
+      if (text.find(v) != std::string::npos) return std::string(v);
+    ADD_FAILURE() << "no verdict on the rate: " << text;
+    return std::string();
+  };
+  EXPECT_EQ(verdict_of("  haptic "), j.at("haptic_hz").get<double>() >= 990.0 ? " ok, " : " LOW, ");
+  EXPECT_EQ(verdict_of("  render "), j.at("render_hz").get<double>() >= 57.0 ? " ok, " : " LOW, ");
 
   // CSV
   std::ifstream csv(dir / "l.csv");

@@ -42,21 +42,27 @@ struct FaultRun {
     opt.record_ticks = true;
   }
   std::atomic<bool> stop{false};  // the session's Ctrl-C
+  std::atomic<bool> session_over{false};
   Result<SessionReport> run(const std::function<void(FaultRun&)>& script) {
     std::thread faults([&] {
       script(*this);
       at(opt.duration_s - 0.05);  // the motors watched to the end
     });
     auto r = run_session(demo_scene(), sd, opt, MonotonicClock::instance(), stop);
+    session_over = true;
     faults.join();
     return r;
   }
   // Sleeps until `s` seconds after the haptic loop started, watching the force the twin's motors
   // really render meanwhile (what a hand would feel, past the loop and the driver).
   void at(double s) {
-    while (t_start_ns.load() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    // A session that ended before its haptic loop started (no GL context) never sets t_start_ns.
+    while (t_start_ns.load() == 0) {
+      if (session_over.load()) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
     const auto target = t_start_ns + static_cast<std::int64_t>(s * 1e9);
-    while (MonotonicClock::instance().now_ns() < target) {
+    while (MonotonicClock::instance().now_ns() < target && !session_over.load()) {
       max_motor_n = std::max(max_motor_n, norm(dev.twin->motor_force_n()));
       std::this_thread::sleep_for(std::chrono::microseconds(200));
     }

@@ -132,6 +132,8 @@ class EvdevForceJoystick final : public ForceDevice {
   FfEffect constant_{};
   FfEffect spring_{};
   DeviceSample last_{};
+  std::int64_t frame_t_ns_ = -1;  // the newest stick frame's stamp and position (velocity)
+  Vec3 frame_p_{};
   std::atomic<DeviceState> state_{DeviceState::ok};
 };
 

@@ -62,7 +62,8 @@ struct PhysicalLatency {
   Histogram motion_to_photon_ns;             // each frame that showed the device's motion
   /// The tick log held the whole run: both distributions are the logged latencies plus the
   /// delay. Else (a run longer than the log) they are the loop's own whole-run distributions
-  /// shifted by the delay, each quantile within a histogram bucket (~1.6 %) above its true value;
+  /// shifted by the delay, each quantile never below its true value and at most one bucket of
+  /// each histogram above it (~3 % in all);
   /// the delay is measured over the logged part.
   bool from_log = true;
 };

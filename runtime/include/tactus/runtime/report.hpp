@@ -40,6 +40,8 @@ class TickCsvWriter {
   void write(const TickRecord& r);
   /// Flushes and renames into place.
   [[nodiscard]] Status close();
+  /// Removes what was written (a session that never ran leaves no trace file behind).
+  void discard() noexcept;
   [[nodiscard]] std::uint64_t rows() const noexcept { return rows_; }
 
  private:

@@ -20,9 +20,10 @@ class Histogram {
   void record(std::int64_t value) noexcept;
   void reset() noexcept;
   void merge(const Histogram& other) noexcept;
-  /// The distribution of every recorded value plus `delta` (values below 0 count as 0): min, max
-  /// and mean exactly, each quantile never below the shifted true value and at most one bucket of
-  /// each histogram above it (the values are known to their bucket only).
+  /// The distribution of every recorded value plus `delta` (values below 0 count as 0): min and
+  /// max exactly, the mean exactly unless values were clamped at 0, each quantile never below the
+  /// shifted true value and at most one bucket of each histogram above it (~3 % in all: the
+  /// values are known to their bucket only).
   [[nodiscard]] Histogram shifted(std::int64_t delta) const noexcept;
   [[nodiscard]] std::uint64_t count() const noexcept { return count_; }
   [[nodiscard]] std::int64_t max() const noexcept { return count_ ? max_ : 0; }

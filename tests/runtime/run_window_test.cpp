@@ -3,7 +3,8 @@
 // motion-to-photon after the swap, and writes the report and the last frame; the status line is in
 // the window title and drawn over the scene (also in the last frame) unless --no-hud; closing the
 // window (the window manager's WM_DELETE_WINDOW) ends an open-ended run cleanly with every file
-// complete. Skips only when the Xvfb binary is absent.
+// complete; the camera and the shading follow the mouse and the keys. Skips only when the Xvfb
+// binary is absent.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -14,6 +15,7 @@
 #include <X11/Xlib.h>
 #include <X11/Xatom.h>
 #include <X11/Xutil.h>
+#include <X11/keysym.h>
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -21,10 +23,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -312,6 +316,126 @@ TEST_F(RunWindow, AStalledWindowCountsTheFramesItDropped) {
   EXPECT_LE(dropped + j.at("frames").get<std::uint64_t>(), 3u * 60u * 11u / 10u + 10u);
   std::filesystem::remove(json);
   std::filesystem::remove(log_path);
+}
+
+/// Input as the X server delivers it to the window: a key pressed and released, a right-button
+/// drag from (x0, y) to (x1, y) in steps the render loop polls between.
+void send_key(::Display* d, ::Window w, KeySym sym) {
+  for (const int type : {KeyPress, KeyRelease}) {
+    XEvent e{};
+    e.xkey.type = type;
+    e.xkey.display = d;
+    e.xkey.window = w;
+    e.xkey.root = DefaultRootWindow(d);
+    e.xkey.keycode = XKeysymToKeycode(d, sym);
+    e.xkey.same_screen = True;
+    e.xkey.time = CurrentTime;
+    XSendEvent(d, w, True, type == KeyPress ? KeyPressMask : KeyReleaseMask, &e);
+    XFlush(d);
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+}
+void send_right_drag(::Display* d, ::Window w, int x0, int x1, int y) {
+  auto button = [&](int type, unsigned state) {
+    XEvent e{};
+    e.xbutton.type = type;
+    e.xbutton.display = d;
+    e.xbutton.window = w;
+    e.xbutton.root = DefaultRootWindow(d);
+    e.xbutton.x = x0;
+    e.xbutton.y = y;
+    e.xbutton.button = Button3;
+    e.xbutton.state = state;
+    e.xbutton.same_screen = True;
+    XSendEvent(d, w, True, type == ButtonPress ? ButtonPressMask : ButtonReleaseMask, &e);
+    XFlush(d);
+  };
+  auto motion = [&](int x) {
+    XEvent e{};
+    e.xmotion.type = MotionNotify;
+    e.xmotion.display = d;
+    e.xmotion.window = w;
+    e.xmotion.root = DefaultRootWindow(d);
+    e.xmotion.x = x;
+    e.xmotion.y = y;
+    e.xmotion.state = Button3Mask;
+    e.xmotion.same_screen = True;
+    XSendEvent(d, w, True, PointerMotionMask | Button3MotionMask, &e);
+    XFlush(d);
+    std::this_thread::sleep_for(std::chrono::milliseconds(40));
+  };
+  motion(x0);
+  button(ButtonPress, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(40));
+  for (int i = 1; i <= 10; ++i) motion(x0 + (x1 - x0) * i / 10);
+  button(ButtonRelease, Button3Mask);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+}
+
+// The camera and the shading follow the user in a running session: a right-button drag pans the
+// scene after the cursor (the red demo sphere moves right with it), key 1 switches to wireframe
+// (the sphere's middle is no longer filled). Each is compared with a run given no input.
+TEST_F(RunWindow, TheCameraFollowsTheMouseAndKeysSwitchTheShading) {
+  struct Seen {
+    double red_x = 0.0;         // the red pixels' mean column
+    double filled_middle = 0.0; // the share of red pixels in the 24 × 24 middle of the image
+    int red = 0;
+  };
+  auto run_with = [&](const char* name, const std::function<void(::Window)>& input) -> Seen {
+    const auto out = std::filesystem::temp_directory_path() /
+                     ("tactus_run_input_" + std::string(name) + "_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(out);
+    const pid_t pid = spawn_tactus({"run", "--sim", "--window", "--no-hud", "--duration", "0", "--width", "320",
+                                    "--height", "240", "--out", out.string()},
+                                   out.string() + ".log");
+    EXPECT_GT(pid, 0);
+    ::Window w = 0;
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (w == 0 && std::chrono::steady_clock::now() < until) {
+      w = find_window(d, "Tactus");
+      if (w == 0) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    EXPECT_NE(w, 0u) << "no window named Tactus appeared";
+    std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+    if (w != 0) input(w);
+    std::this_thread::sleep_for(std::chrono::milliseconds(800));
+    if (w != 0) send_close(d, w);
+    EXPECT_EQ(wait_for_exit(pid, std::chrono::seconds(15)), 0) << read_text(out.string() + ".log");
+    Seen seen;
+    int iw = 0, ih = 0, n = 0;
+    unsigned char* px = stbi_load((out / "frame.png").string().c_str(), &iw, &ih, &n, 3);
+    EXPECT_NE(px, nullptr);
+    if (px == nullptr) return seen;
+    double sum_x = 0.0;
+    int middle = 0, middle_red = 0;
+    for (int y = 0; y < ih; ++y)
+      for (int x = 0; x < iw; ++x) {
+        const unsigned char* p = px + (static_cast<std::size_t>(y) * static_cast<std::size_t>(iw) + static_cast<std::size_t>(x)) * 3;
+        const bool red = p[0] > 80 && p[0] > 2 * p[1] && p[0] > 2 * p[2];
+        seen.red += red;
+        if (red) sum_x += x;
+        if (std::abs(x - iw / 2) < 12 && std::abs(y - ih / 2) < 12) {
+          ++middle;
+          middle_red += red;
+        }
+      }
+    seen.red_x = seen.red > 0 ? sum_x / seen.red : 0.0;
+    seen.filled_middle = middle > 0 ? static_cast<double>(middle_red) / middle : 0.0;
+    stbi_image_free(px);
+    std::filesystem::remove_all(out);
+    std::filesystem::remove(out.string() + ".log");
+    return seen;
+  };
+  const Seen still = run_with("still", [](::Window) {});
+  const Seen panned = run_with("pan", [&](::Window w) { send_right_drag(d, w, 80, 240, 120); });
+  const Seen wire = run_with("wire", [&](::Window w) { send_key(d, w, XK_1); });
+  close_display();
+  std::printf("red sphere's mean column: still %.1f, panned %.1f; its middle filled: still %.2f, wireframe %.2f\n",
+              still.red_x, panned.red_x, still.filled_middle, wire.filled_middle);
+  ASSERT_GT(still.red, 500) << "the demo sphere is drawn";
+  EXPECT_GT(still.filled_middle, 0.9) << "shaded: the sphere's middle is filled";
+  EXPECT_GT(panned.red_x, still.red_x + 20.0) << "the scene followed the cursor to the right";
+  EXPECT_LT(wire.filled_middle, 0.75) << "wireframe: lines with the background between them";
 }
 
 TEST_F(RunWindow, ClosingTheWindowEndsTheRunWithEveryFileComplete) {

@@ -4,11 +4,11 @@
 #include "tactus/runtime/report.hpp"
 
 #include <algorithm>
-#include <new>
 #include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <new>
 #include <sstream>
 #include <string>
 #include <string_view>

@@ -2,13 +2,10 @@
 // motion-to-photon latency against the budgets, with the environment verified at run time.
 #include <CLI/CLI.hpp>
 
-#include <atomic>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
-#include <thread>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -98,32 +95,27 @@ int latency_command(const LatencyFlags& lf) {
     opts->on_loops_started = [&] { cyclictest.start(f.duration_s, ct_interval_us, ct_priority); };
   // The simulated device's faults, half-way through: garbage in its replies, or its cable pulled
   // for a while and plugged back (the twin's switches may be flipped from any thread).
-  std::thread device_faults;
-  std::atomic<bool> session_over{false};
+  const auto half_ns = static_cast<std::int64_t>(f.duration_s / 2 * 1e9);
+  const auto replug_ns = half_ns + static_cast<std::int64_t>(lf.unplug_ms * 1e6);
+  bool garbled = false, unplugged = false, replugged = false;
   if (lf.inject_garbage > 0 || lf.unplug_ms > 0) {
-    auto previous = opts->on_loops_started;
-    opts->on_loops_started = [&, previous] {
-      if (previous) previous();
-      const std::int64_t at = clock.now_ns() + static_cast<std::int64_t>(f.duration_s / 2 * 1e9);
-      device_faults = std::thread([&, at] {
-        auto wait_until = [&](std::int64_t t) {
-          while (clock.now_ns() < t && !session_over.load() && !stop.load())
-            std::this_thread::sleep_for(std::chrono::milliseconds(1));
-          return !session_over.load() && !stop.load();
-        };
-        if (!wait_until(at)) return;
-        if (lf.inject_garbage > 0) devices->twin->inject_garbage(lf.inject_garbage);
-        if (lf.unplug_ms > 0) {
-          devices->twin->unplug();
-          (void)wait_until(at + static_cast<std::int64_t>(lf.unplug_ms * 1e6));
-          devices->twin->replug();  // also when the session ends first: the device is left plugged in
-        }
-      });
+    opts->on_supervise = [&](std::int64_t t) {
+      if (t < half_ns) return;
+      if (lf.inject_garbage > 0 && !garbled) {
+        devices->twin->inject_garbage(lf.inject_garbage);
+        garbled = true;
+      }
+      if (lf.unplug_ms > 0 && !unplugged) {
+        devices->twin->unplug();
+        unplugged = true;
+      } else if (unplugged && !replugged && t >= replug_ns) {
+        devices->twin->replug();
+        replugged = true;
+      }
     };
   }
   auto report = runtime::run_session(*scene, sd, *opts, clock, stop);
-  session_over = true;
-  if (device_faults.joinable()) device_faults.join();
+  if (unplugged && !replugged) devices->twin->replug();  // the session ended first: plugged back in
   std::optional<runtime::CyclictestResult> ct;
   if (lf.vs_cyclictest && !lf.cyclictest_alone) ct = cyclictest.finish(true);
   if (!report) return fail(report.error().message);

@@ -216,10 +216,11 @@ void render_loop(const Scene& scene, const SessionOptions& opt, Clock& clock, Tr
   std::array<std::optional<render::RenderTarget>, kScaleSteps> reduced;  // per resolution step, made on first use
   std::uint64_t holding_frames = 0;
   std::int64_t last_start = -1;
+  // A window's vsync holds it to the monitor's refresh where that is slower than render_hz.
   const double refresh_hz = window ? window->refresh_hz() : 0.0;
-  const std::int64_t window_period_ns =
-      refresh_hz > 0 && refresh_hz < opt.render_hz ? static_cast<std::int64_t>(1e9 / refresh_hz) : period_ns;
-  res.target_hz = window && refresh_hz > 0 && refresh_hz < opt.render_hz ? refresh_hz : opt.render_hz;
+  const bool refresh_slower = refresh_hz > 0 && refresh_hz < opt.render_hz;
+  const std::int64_t window_period_ns = refresh_slower ? static_cast<std::int64_t>(1e9 / refresh_hz) : period_ns;
+  res.target_hz = refresh_slower ? refresh_hz : opt.render_hz;
   // The window's status (HUD and title), composed here from what this thread has: the newest
   // snapshot, its own frame count and clock. Rates are refreshed twice a second; a change of device
   // state shows at once (with the rates of the last refresh).
@@ -521,6 +522,7 @@ Result<SessionReport> run_session(const Scene& scene, SessionDevices devices, co
       opt.status_line(format_status_line(meter.next(now, s, shared.frames.load(std::memory_order_relaxed))));
       next_status = now + kStatusPeriodNs;
     }
+    if (opt.on_supervise) opt.on_supervise(now - t_start);
   }
   haptic_thread.stop();
   // Leave the device with zero force, before anything else (the trace's backlog can wait).

@@ -50,7 +50,7 @@ void FalconTwin::apply_bus_events() noexcept {
       boot_fill_ = 0;
       dtr_ = false;
       baud_ = 9600;
-      homed_mask_ = opts_.start_homed && !homing_blocked_.load(std::memory_order_acquire) ? 0x7 : 0;
+      homed_mask_ = homed_after_reset();
     }
   }
 }
@@ -110,7 +110,7 @@ IoResult FalconTwin::control(std::uint8_t request_type, std::uint8_t request, st
         if (dtr && !dtr_) {  // DTR rising edge resets the microcontroller into its boot loader
           mode_ = Mode::boot;
           boot_fill_ = 0;
-          homed_mask_ = opts_.start_homed && !homing_blocked_.load(std::memory_order_acquire) ? 0x7 : 0;
+          homed_mask_ = homed_after_reset();
           command_ = Command{};
         }
         dtr_ = dtr;

@@ -57,6 +57,9 @@ struct SessionOptions {
   /// cleared of the process's other threads): `tactus latency --vs-cyclictest` starts cyclictest
   /// here, so that it measures the machine under the same load as the loops.
   std::function<void()> on_loops_started;
+  /// Called on the calling (supervisor) thread every ~5 ms while the loops run, with the time since
+  /// they started: `tactus latency` pulls a simulated device's cable or garbles its replies here.
+  std::function<void(std::int64_t since_start_ns)> on_supervise;
   /// In a window, draw the status line over the scene (top-left, also in the final frame.png); the
   /// window title carries it either way. Headless frames never carry it.
   bool hud = true;

@@ -120,6 +120,10 @@ class FalconTwin final : public drivers::UsbTransport {
   [[nodiscard]] drivers::IoStatus gate() noexcept;
   void apply_bus_events() noexcept;
   void publish() noexcept;
+  /// The arms referenced after a power-up or a reset of the microcontroller.
+  [[nodiscard]] std::uint8_t homed_after_reset() const noexcept {
+    return opts_.start_homed && !homing_blocked_.load(std::memory_order_acquire) ? 0x7 : 0;
+  }
   [[nodiscard]] const FalconTwinObservation& observed() const;
 
   Clock& clock_;

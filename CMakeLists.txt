@@ -36,6 +36,7 @@ include(GNUInstallDirs)
 
 add_subdirectory(core)
 add_subdirectory(haptics)
+add_subdirectory(physics)
 add_subdirectory(render)
 add_subdirectory(drivers)
 add_subdirectory(sim)

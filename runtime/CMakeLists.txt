@@ -5,6 +5,7 @@ tactus_add_library(NAME runtime SOURCES
   src/periodic_thread.cpp
   src/session.cpp
   src/haptic_pipeline.cpp
+  src/body_coupling.cpp
   src/render_loop.cpp
   src/frame_pacer.cpp
   src/adaptive_resolution.cpp
@@ -17,7 +18,7 @@ tactus_add_library(NAME runtime SOURCES
   src/latency/delay_estimate.cpp
   src/latency/cyclictest.cpp
   src/latency/exporters.cpp)
-target_link_libraries(tactus_runtime PUBLIC tactus::core tactus::haptics tactus::render tactus::drivers tactus::sim
+target_link_libraries(tactus_runtime PUBLIC tactus::core tactus::haptics tactus::physics tactus::render tactus::drivers tactus::sim
                                               nlohmann_json::nlohmann_json)
 
 add_subdirectory(cli)

@@ -1,5 +1,6 @@
 add_subdirectory(core)
 add_subdirectory(haptics)
+add_subdirectory(physics)
 add_subdirectory(render)
 add_subdirectory(drivers)
 add_subdirectory(runtime)

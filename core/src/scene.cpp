@@ -326,6 +326,39 @@ void read_keyframes(const Reader& r, Motion& m) {
   }
 }
 
+/// devices.sim_hand: {"loop", "keys": [{"t", "position"}]}, a keyframed path of positions.
+Motion read_sim_hand(const Reader& r) {
+  if (!r.at_self().is_object()) Reader::fail(r.path(), "expected an object");
+  r.expect_object({"loop", "keys"});
+  Motion m;
+  m.type = MotionType::keyframes;
+  m.loop = r.boolean("loop", false);
+  require(r.has("keys"), r.child("keys"), "missing");
+  const auto& keys = r.at("keys");
+  const std::string kp = r.child("keys");
+  require(keys.is_array() && !keys.empty(), kp, "expected a non-empty array of keys");
+  require(keys.size() <= kMaxKeyframes, kp,
+          std::to_string(keys.size()) + " keys, more than the " + std::to_string(kMaxKeyframes) + " a path may have");
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    const Reader k(keys[i], kp + "[" + std::to_string(i) + "]");
+    k.expect_object({"t", "position"});
+    Keyframe key;
+    key.t_s = k.number("t", 0.0, true);
+    require(k.has("position"), k.child("position"), "missing");
+    key.translate_m = k.vec3("position", {});
+    require(key.t_s >= 0.0, k.child("t"), "must be >= 0");
+    if (i > 0) require(key.t_s > m.keys.back().t_s, k.child("t"), "must be greater than the previous key's t");
+    m.keys.push_back(key);
+  }
+  if (m.loop) {
+    require(m.keys.size() >= 2, kp, "a looping path needs at least two keys");
+    require(norm(m.keys.front().translate_m - m.keys.back().translate_m) <= 1e-9,
+            kp + "[" + std::to_string(m.keys.size() - 1) + "]",
+            "a looping path must end where it starts, or the hand jumps");
+  }
+  return m;
+}
+
 Motion read_motion(const Reader& r) {
   if (!r.at_self().is_object()) Reader::fail(r.path(), "expected an object");
   Motion m;
@@ -585,9 +618,10 @@ Scene read_scene(const json& j, const std::filesystem::path& base_dir) {
   Scene s;
   if (r.has("devices")) {
     const Reader d(r.at("devices"), "devices");
-    d.expect_object({"force", "glove"});
+    d.expect_object({"force", "glove", "sim_hand"});
     s.devices.force = d.string("force", "");
     s.devices.glove = d.string("glove", "");
+    if (d.has("sim_hand")) s.devices.sim_hand = read_sim_hand(Reader(d.at("sim_hand"), d.child("sim_hand")));
     const auto& fo = s.devices.force;
     require(fo.empty() || fo == "sim" || fo == "falcon" || (fo.rfind("evdev:", 0) == 0 && fo.size() > 6),
             "devices.force", "expected \"sim\", \"falcon\" or \"evdev:PATH\", got \"" + fo + "\"");

@@ -65,12 +65,14 @@ ReplaySummary replay(HapticWorld& world, const std::vector<PathPoint>& path, dou
       pos = a.position_m + (b.position_m - a.position_m) * u;
       vel = (b.position_m - a.position_m) / (b.t_s - a.t_s);
     }
-    const auto t0 = std::chrono::steady_clock::now();
     world.set_time(static_cast<double>(i) * dt);
+    if (options.before_tick != nullptr) options.before_tick(world, options.tick_user);
+    const auto t0 = std::chrono::steady_clock::now();
     const TickOutput out = world.tick(pos, vel, dt);
     const auto t1 = std::chrono::steady_clock::now();
     const std::int64_t ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count();
     tick_ns.push_back(ns);
+    if (options.after_tick != nullptr) options.after_tick(world, out, vel, dt, options.tick_user);
     world.prepare_next_tick();  // as the haptic loop does once the force is sent; not in tick_ns
     if (out.contacts > 0) ++s.contact_ticks;
     const double f = norm(out.force_n);

@@ -154,12 +154,13 @@ Status add_moving(const Scene& scene, HapticWorld::Impl& w) {
     const SceneObject& so = scene.objects[i];
     const std::string where = "objects[" + std::to_string(i) + "] '" + so.name + "'";
     const int object = so.haptic ? touchable++ : -1;
-    if (so.dynamics && so.dynamics->mass_kg > 0.0) {
+    const bool body = so.dynamics && so.dynamics->mass_kg > 0.0;
+    if (body && !w.opts.rigid_bodies) {
       return Status{Error{where + ": dynamics (a rigid body) needs the physics world, which this haptic world does "
                                   "not have (docs/physics.md)",
                           ErrorCode::unimplemented}};
     }
-    if (!so.motion) continue;
+    if (!so.motion && !body) continue;
     if (++moving > kMaxMovingObjects) {
       return Status{Error{where + ": more than " + std::to_string(kMaxMovingObjects) + " moving objects",
                           ErrorCode::out_of_range}};
@@ -167,8 +168,13 @@ Status add_moving(const Scene& scene, HapticWorld::Impl& w) {
     MovingObject m;
     m.scene_index = static_cast<std::uint32_t>(i);
     m.object = object;
-    m.motion = *so.motion;
     m.base = so.base_pose();
+    if (so.motion) {
+      m.motion = *so.motion;
+    } else {
+      m.held = true;  // a rigid body: where the physics world puts it, at its transform until then
+      m.held_pose = m.base;
+    }
     if (object >= 0) m.origin_from_base = w.meshes[static_cast<std::size_t>(object)].origin - m.base.translation_m;
     w.moving.push_back(std::move(m));
   }

@@ -35,6 +35,7 @@
 #include "tactus/haptics/replay.hpp"
 #include "tactus/haptics/world.hpp"
 #include "tactus/render/offscreen.hpp"
+#include "tactus/runtime/body_coupling.hpp"
 
 namespace py = pybind11;
 
@@ -383,8 +384,10 @@ py::dict replay_path(const Scene& scene, const std::vector<PathPoint>& path, dou
     throw ErrorForPython({"path: " + (ticks == UINT64_MAX ? std::string("too many") : std::to_string(ticks)) +
                               " ticks, more than the " + std::to_string(kMaxReplayTicks) + " one replay keeps",
                           ErrorCode::out_of_range});
+  auto bodies = value_or_raise(runtime::ReplayBodies::make(scene, rate_hz));
   haptics::WorldOptions wo;
   wo.rate_hz = rate_hz;
+  wo.rigid_bodies = bodies != nullptr;
   auto world = value_or_raise(haptics::HapticWorld::build(scene, wo));
   ReplayRows out;
   out.rows.reserve(static_cast<std::size_t>(ticks));
@@ -394,6 +397,7 @@ py::dict replay_path(const Scene& scene, const std::vector<PathPoint>& path, dou
   ro.stop = &out.stop;
   ro.row = [](const haptics::ReplayRow& row, void* user) { static_cast<ReplayRows*>(user)->rows.push_back(row); };
   ro.row_user = &out;
+  if (bodies) bodies->attach(ro);
   // Every 20,000 ticks, with the GIL, a look for Ctrl-C.
   ro.progress_every = 20'000;
   ro.progress_user = &out;

@@ -190,6 +190,7 @@ runtime::DeviceChoice device_choice(const SessionFlags& f, const Scene& scene) {
   // --sim makes a glove the scene names simulated too.
   if (f.sim && c.glove != "none" && c.glove != "sim-opengloves") c.glove = "sim";
   c.firmware = f.firmware;
+  c.sim_hand = scene.devices.sim_hand;
   c.inject_latency_ns = static_cast<std::int64_t>(std::llround(f.inject_latency_ms * 1e6));
   return c;
 }

@@ -19,6 +19,7 @@
 #include "tactus/core/scene.hpp"
 #include "tactus/haptics/replay.hpp"
 #include "tactus/haptics/world.hpp"
+#include "tactus/runtime/body_coupling.hpp"
 #include "tactus/runtime/signals.hpp"
 
 namespace tactus::cli {
@@ -68,8 +69,11 @@ int run_replay(const ReplayArgs& a) {
        << " Hz, more than " << kMaxTicks;
     return fail(os.str());
   }
+  auto bodies = runtime::ReplayBodies::make(*scene, a.rate_hz);
+  if (!bodies.ok()) return fail(bodies.error().message);
   haptics::WorldOptions opts;
   opts.rate_hz = a.rate_hz;
+  opts.rigid_bodies = *bodies != nullptr;
   auto world = haptics::HapticWorld::build(*scene, opts);
   if (!world.ok()) return fail(world.error().message);
   auto trace = OutputFile::open(a.out, "trace CSV");
@@ -82,6 +86,7 @@ int run_replay(const ReplayArgs& a) {
   ro.progress = show_progress;
   ro.progress_user = &progress;
   ro.progress_every = 20'000;
+  if (*bodies) (*bodies)->attach(ro);
   const haptics::ReplaySummary s = haptics::replay(*world, *path, a.rate_hz, trace->stream(), ro);
   progress.finish();
   if (s.stopped) {

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,7 @@
 #include "tactus/core/output_file.hpp"
 #include "tactus/core/scene.hpp"
 #include "tactus/haptics/world.hpp"
+#include "tactus/physics/physics_world.hpp"
 #include "tactus/render/renderer.hpp"
 #include "tactus/render/shader_gen.hpp"
 #include "tactus/render/shadow.hpp"
@@ -246,7 +248,16 @@ int run_check(const SceneCheckFlags& f) {
   const Scene& s = *scene;
 
   const auto t_build = std::chrono::steady_clock::now();
-  auto world = haptics::HapticWorld::build(s);
+  // A scene with rigid bodies builds its physics world too: its errors are the scene's.
+  std::optional<physics::PhysicsWorld> bodies;
+  if (physics::PhysicsWorld::needed(s)) {
+    auto pw = physics::PhysicsWorld::build(s);
+    if (!pw) return fail_json(f, Error{"physics world: " + pw.error().message, pw.error().code});
+    bodies.emplace(std::move(pw).value());
+  }
+  haptics::WorldOptions wo;
+  wo.rigid_bodies = bodies.has_value();
+  auto world = haptics::HapticWorld::build(s, wo);
   const double build_ms = ms_since(t_build);
   if (!world) return fail_json(f, world.error());
 

@@ -111,7 +111,15 @@ Result<OpenedDevices> open_devices(const DeviceChoice& choice, Clock& clock) {
     // The script's clock starts when the session starts its loops (on_start); until then the hand
     // holds the script's first position.
     auto t0_s = std::make_shared<std::atomic<double>>(std::numeric_limits<double>::infinity());
-    to.hand_target_m = [t0_s](double t_s) { return demo_hand_target_m(t_s - t0_s->load(std::memory_order_relaxed)); };
+    if (choice.sim_hand) {
+      to.hand_target_m = [t0_s, path = *choice.sim_hand, offset = out.mapping.offset_m](double t_s) {
+        // Before the loops start (t0 infinite) the hand holds the first key.
+        const double t = std::max(0.0, t_s - t0_s->load(std::memory_order_relaxed));
+        return motion_pose(path, RigidPose{}, t).translation_m - offset;
+      };
+    } else {
+      to.hand_target_m = [t0_s](double t_s) { return demo_hand_target_m(t_s - t0_s->load(std::memory_order_relaxed)); };
+    }
     out.on_start = [t0_s, &clock] { t0_s->store(static_cast<double>(clock.now_ns()) * 1e-9); };
     to.start_homed = true;  // the scripted hand does not sweep the grip through its range
     auto twin = std::make_unique<sim::FalconTwin>(clock, to);

@@ -28,6 +28,12 @@ void HapticPipeline::tick(std::int64_t wake_ns, std::uint64_t index, std::int64_
     world_.set_time(t);
     if (fingers_) fingers_->set_time(t);
   }
+  if (bodies_ != nullptr && bodies_->acquire()) {
+    bodies_->place(world_);
+    if (fingers_) {
+      for (haptics::HapticWorld& f : fingers_->worlds()) bodies_->place(f);
+    }
+  }
   const Sensed sensed = sense(wake_ns);
   guard_deadline(wake_ns);
   force_.send(sensed.state);
@@ -38,6 +44,14 @@ void HapticPipeline::tick(std::int64_t wake_ns, std::uint64_t index, std::int64_
     last_sample_seq_ = sample_.seq;
   }
   stats_.max_force_n = std::max(stats_.max_force_n, norm(force_.command()));
+  if (bodies_ != nullptr) {
+    if (sensed.usable && sensed.out.object >= 0) {
+      const auto touched = static_cast<std::size_t>(sensed.out.object);
+      const double k = touched < world_.object_count() ? world_.objects()[touched].material.stiffness_n_per_m : 0.0;
+      bodies_->push(sensed.out, force_.command(), sample_.velocity_m_per_s, k, world_.proxy_radius_m(), config_.dt_s);
+    }
+    bodies_->publish();
+  }
   publish(index, t_force, sensed, glove);
   // The force is out: refill the world's query caches ahead of the proxy for the next tick.
   if (sensed.usable) world_.prepare_next_tick();

@@ -45,6 +45,16 @@ nlohmann::json session_json(const SessionReport& r) {
   };
   put("haptic_period_error_us", r.haptic.period_error_ns);
   put("tick_compute_us", r.haptic.tick_compute_ns);
+  if (r.bodies > 0) {
+    j["physics"] = {{"bodies", r.bodies},
+                    {"steps", r.physics.ticks},
+                    {"hz", r.physics.achieved_hz},
+                    {"missed_periods", r.physics.missed},
+                    {"speeds_clamped", r.physics_speeds_clamped},
+                    {"pushes_clamped", r.physics_pushes_clamped},
+                    {"pushes_dropped", r.physics_pushes_dropped}};
+    if (r.physics.tick_compute_ns.count() > 0) j["physics"]["step_us"] = distribution_us(r.physics.tick_compute_ns);
+  }
   put("input_to_force_us", r.input_to_force_ns);
   put("motion_to_photon_us", r.motion_to_photon_ns);
   put("frame_time_us", r.frame_time_ns);

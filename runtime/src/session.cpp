@@ -102,6 +102,12 @@ class Session {
   std::thread render_thread_;
   std::optional<CpuLatencyHold> cpu_latency_;
   std::optional<PeriodicThread> haptic_thread_;
+  // Rigid bodies (a scene with dynamics of a mass): Bullet on a thread of its own, linked to the
+  // haptic thread by two triple buffers (docs/physics.md).
+  std::optional<physics::PhysicsWorld> physics_;
+  std::unique_ptr<physics::BodyLink> link_;
+  std::optional<BodyCoupling> bodies_;
+  std::optional<PeriodicThread> physics_thread_;
 };
 
 /// The haptic world, the tick log (preallocated: a tick never allocates, ticks past it are not
@@ -110,6 +116,15 @@ Status Session::build_pipeline(const SessionDevices& devices) {
   haptics::WorldOptions wo;
   wo.device = devices.force->info();
   wo.rate_hz = opt_.haptic_hz;
+  wo.rigid_bodies = physics::PhysicsWorld::needed(scene_);
+  if (wo.rigid_bodies) {
+    physics::PhysicsOptions po;
+    po.dt_s = 1.0 / opt_.haptic_hz;
+    auto pw = physics::PhysicsWorld::build(scene_, po);
+    if (!pw) return Error{"physics world: " + pw.error().message, pw.error().code};
+    physics_.emplace(std::move(pw).value());
+    link_ = std::make_unique<physics::BodyLink>();
+  }
   auto world = haptics::HapticWorld::build(scene_, wo);
   if (!world) return Error{"haptic world: " + world.error().message, world.error().code};
   if (opt_.record_ticks) {
@@ -131,6 +146,7 @@ Status Session::build_pipeline(const SessionDevices& devices) {
   pipeline.set_effects(std::move(effects).value());
   pipeline.record_to(opt_.record_ticks ? &report_.ticks : nullptr);
   if (pipeline.world().moving_object_count() > 0) pipeline.publish_poses_to(&poses_);
+  if (physics_) pipeline.attach_bodies(&bodies_.emplace(scene_, *physics_, *link_));
   if (devices.truth) pipeline.observe_records(&truth_.emplace(*devices.force, devices.mapping, devices.truth));
   // A glove's driver reads it on its own I/O thread and publishes through its own triple buffer;
   // the haptic loop is that buffer's one reader and passes the pose on in its snapshots.
@@ -204,6 +220,21 @@ void Session::start_haptics() {
   // sleep every period; a deep C-state's exit would add to every wake-up).
   if (opt_.realtime.hold_cpu_latency) cpu_latency_.emplace(0);
   report_.cpu_latency = cpu_latency_ ? cpu_latency_->state() : "not requested";
+  if (physics_) {
+    // Not real-time: Bullet may allocate in a step, and a late step only delays the bodies (the
+    // haptic tick uses the newest poses it has and never waits).
+    PeriodicConfig ppc;
+    ppc.period_ns = pc.period_ns;
+    ppc.realtime =
+        RealtimeRequest{.fifo = false, .priority = 0, .lock_memory = false, .cpu = -1, .hold_cpu_latency = false};
+    physics_thread_.emplace(clock_, ppc)
+        .start([this, first = std::int64_t{-1}](std::int64_t, std::uint64_t i, std::int64_t deadline) mutable {
+          if (first < 0) first = deadline;
+          const double t =
+              deadline > 0 ? static_cast<double>(deadline - first) * 1e-9 : static_cast<double>(i) / opt_.haptic_hz;
+          physics_->step_linked(*link_, t);
+        });
+  }
   auto& haptic_thread = haptic_thread_.emplace(clock_, pc);
   haptic_thread.start(
       [hs = &*pipeline_](std::int64_t now, std::uint64_t i, std::int64_t deadline) { hs->tick(now, i, deadline); });
@@ -255,6 +286,7 @@ void Session::stop_loops() {
   haptic_thread_->stop();
   // Leave the device with zero force, before anything else (the trace's backlog can wait).
   pipeline_->force_output().zero();
+  if (physics_thread_) physics_thread_->stop();
   drain_trace();
   if (trace_) {
     report_.trace_rows = trace_->rows();
@@ -272,6 +304,13 @@ SessionReport Session::assemble_report() {
   report_.grant = haptic_thread_->grant();
   report_.haptic = haptic_thread_->stats();
   report_.haptic_hz = report_.haptic.achieved_hz;
+  if (physics_thread_) {
+    report_.physics = physics_thread_->stats();
+    report_.bodies = physics_->body_count();
+    report_.physics_speeds_clamped = physics_->stats().speeds_clamped;
+    report_.physics_pushes_clamped = physics_->stats().pushes_clamped;
+    report_.physics_pushes_dropped = physics_->stats().pushes_dropped;
+  }
   add_haptic_figures(report_);
   add_render_figures(report_);
   return std::move(report_);

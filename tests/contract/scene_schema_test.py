@@ -111,7 +111,8 @@ EVERY_KEY = {
                 {"type": "vibration", "frequency": 100, "amplitude": 0.2, "direction": [0, 1, 0]}],
     "shading": "phong",
     "haptics": {"proxy_radius": 0.002},
-    "devices": {"force": "sim", "glove": "sim"},
+    "devices": {"force": "sim", "glove": "sim",
+                "sim_hand": {"loop": True, "keys": [{"t": 0, "position": [0, 0.05, 0]}, {"t": 1, "position": [0, 0.05, 0]}]}},
     "objects": [
         {"name": "ring", "mesh": {"builtin": "torus", "ring_radius": 0.05, "tube_radius": 0.01, "ring_segments": 30,
                                   "tube_segments": 10},
@@ -171,6 +172,8 @@ BAD = {
     "negative proxy radius": {"haptics": {"proxy_radius": -0.001}},
     "unknown force device": {"devices": {"force": "phantom"}},
     "unknown glove": {"devices": {"glove": "cyberglove"}},
+    "sim hand without keys": {"devices": {"sim_hand": {"loop": False}}},
+    "sim hand key without a position": {"devices": {"sim_hand": {"keys": [{"t": 0}]}}},
     "objects not an array": {"objects": {}},
     "units not a length unit": {"objects": [{"mesh": {"file": "tri.obj", "units": "inch"}}]},
     "units on a built-in": {"objects": [{"mesh": {"builtin": "box", "units": "mm"}}]},

@@ -191,6 +191,34 @@ TEST(SceneMotion, EveryBadKeyIsNamed) {
   expect_error(R"({"gravity":[0,"down",0]})", bad, "gravity[1]");
 }
 
+TEST(SceneMotion, TheSimulatedHandsPathParsesAndEveryBadKeyIsNamed) {
+  const auto r = parse(R"({"devices":{"sim_hand":{"loop":true,"keys":[{"t":0,"position":[0,0.05,0]},
+                                                                    {"t":1,"position":[0.02,0.03,0]},
+                                                                    {"t":2,"position":[0,0.05,0]}]}}})");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_TRUE(r->devices.sim_hand.has_value());
+  const Motion& m = *r->devices.sim_hand;
+  EXPECT_TRUE(m.loop);
+  expect_near(motion_pose(m, {}, 0.5).translation_m, {0.01, 0.04, 0}, 1e-12);
+  expect_near(motion_pose(m, {}, 2.5).translation_m, {0.01, 0.04, 0}, 1e-12);  // looped
+  EXPECT_FALSE(parse("{}")->devices.sim_hand.has_value());
+  const auto bad = ErrorCode::invalid_argument;
+  expect_error(R"({"devices":{"sim_hand":[1]}})", bad, "devices.sim_hand");
+  expect_error(R"({"devices":{"sim_hand":{"keys":[]}}})", bad, "devices.sim_hand.keys");
+  expect_error(R"({"devices":{"sim_hand":{"loop":true}}})", bad, "devices.sim_hand.keys");
+  expect_error(R"({"devices":{"sim_hand":{"keys":[{"t":0}]}}})", bad, "devices.sim_hand.keys[0].position");
+  expect_error(R"({"devices":{"sim_hand":{"keys":[{"t":0,"position":[0,0,0],"rotate_deg":[0,0,0]}]}}})", bad,
+               "devices.sim_hand.keys[0].rotate_deg");
+  expect_error(R"({"devices":{"sim_hand":{"keys":[{"t":1,"position":[0,0,0]},{"t":1,"position":[0,0,0]}]}}})", bad,
+               "devices.sim_hand.keys[1].t");
+  expect_error(R"({"devices":{"sim_hand":{"keys":[{"t":-1,"position":[0,0,0]}]}}})", bad, "devices.sim_hand.keys[0].t");
+  expect_error(
+      R"({"devices":{"sim_hand":{"loop":true,"keys":[{"t":0,"position":[0,0,0]},{"t":1,"position":[1,0,0]}]}}})", bad,
+      "devices.sim_hand.keys[1]");
+  expect_error(R"({"devices":{"sim_hand":{"keys":[{"t":0,"position":[0,"up",0]}]}}})", bad,
+               "devices.sim_hand.keys[0].position[1]");
+}
+
 TEST(SceneMotion, MovingObjectsAreBoundedAtLoad) {
   auto scene_with = [](std::size_t n) {
     std::string objs;

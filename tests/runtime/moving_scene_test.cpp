@@ -1,5 +1,6 @@
 // A moving scene end to end through the `tactus` executable: the render loop draws a keyframed
-// object at the pose the haptic thread published, the same object without motion where it stands.
+// object at the pose the haptic thread published, the same object without motion where it stands;
+// a rigid body pushed by the scripted hand is drawn where the physics thread moved it.
 #include <gtest/gtest.h>
 
 #include <stb/stb_image.h>
@@ -81,6 +82,61 @@ TEST(MovingScene, TheRenderLoopDrawsAMovingObjectAtItsLatestPose) {
   ASSERT_GE(moved, 0.0) << "the moving box is in the last frame";
   EXPECT_LT(still, 0.4) << "the box without motion stands left of centre";
   EXPECT_GT(moved, 0.6) << "the keyframed box ended right of centre";
+}
+
+/// A green 2 cm box body on a table, the simulated hand scripted (devices.sim_hand) to come down
+/// left of it and, with `push`, move 4 cm right through where it stands; else to stay left.
+std::string pushed_box_scene(bool push) {
+  const std::string end = push ? "0.0" : "-0.05";
+  return R"({
+  "camera": {"position": [0, 0.03, 0.25], "target": [0, 0.02, 0], "up": [0, 1, 0], "fov_y_deg": 40, "near": 0.01, "far": 5},
+  "ambient": [0.2, 0.2, 0.2],
+  "lights": [{"type": "directional", "direction": [0, 0, -1], "intensity": [1, 1, 1]}],
+  "devices": {"sim_hand": {"keys": [{"t": 0, "position": [-0.05, 0.045, 0]}, {"t": 0.5, "position": [-0.05, 0.02, 0]},
+                                    {"t": 2.0, "position": [)" +
+         end + R"(, 0.02, 0]}]}},
+  "objects": [
+    {"name": "table", "mesh": {"builtin": "plate", "size": [0.3, 0.2], "thickness": 0.02},
+     "haptic": {"stiffness": 800}},
+    {"name": "box", "mesh": {"builtin": "box", "size": [0.02, 0.02, 0.02]},
+     "transform": {"translate": [-0.03, 0.02, 0]},
+     "material": {"ka": [0.1, 0.6, 0.1], "kd": [0.1, 0.8, 0.1]}, "haptic": {"stiffness": 800},
+     "dynamics": {"mass_kg": 0.1, "friction": 0.5, "shape": "box"}}
+  ]
+})";
+}
+
+double run_pushed_box(bool push, nlohmann::json& report) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("tactus_pushed_" + std::to_string(::getpid()) + (push ? "_push" : "_still"));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "scene.json") << pushed_box_scene(push);
+  const int status = run_tactus("run --scene " + (dir / "scene.json").string() +
+                                " --sim --glove none --headless --duration 2.6 --width 160 --height 120 --out " +
+                                (dir / "out").string());
+  EXPECT_EQ(status, 0);
+  const double x = green_centroid(dir / "out" / "frame.png");
+  std::ifstream jf(dir / "out" / "run.json");
+  report = nlohmann::json::parse(jf, nullptr, false);
+  std::filesystem::remove_all(dir);
+  return x;
+}
+
+TEST(MovingScene, ARigidBodyPushedByTheHandIsDrawnWhereThePhysicsMovedIt) {
+  nlohmann::json still_report, pushed_report;
+  const double still = run_pushed_box(false, still_report);
+  const double pushed = run_pushed_box(true, pushed_report);
+  ASSERT_GE(still, 0.0) << "the box is in the last frame";
+  ASSERT_GE(pushed, 0.0) << "the pushed box is in the last frame";
+  // The box starts at x = −0.03 (a fifth of the view left of centre); the push ends with the
+  // hand at x = 0, its face about 1.2 cm to the right of where it started.
+  EXPECT_GT(pushed - still, 0.06) << "still at " << still << ", pushed at " << pushed;
+  ASSERT_TRUE(pushed_report.is_object());
+  EXPECT_EQ(pushed_report.at("physics").at("bodies").get<int>(), 1);
+  EXPECT_GT(pushed_report.at("physics").at("steps").get<long>(), 1000);
+  EXPECT_EQ(pushed_report.at("physics").at("pushes_dropped").get<long>(), 0);
+  EXPECT_LE(pushed_report.at("max_force_n").get<double>(), pushed_report.at("max_force_limit_n").get<double>());
 }
 
 // The demo scene with its floor turning and its sphere swaying, touched by the simulated hand: the

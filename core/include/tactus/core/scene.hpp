@@ -138,6 +138,10 @@ struct HapticsConfig {
 struct DeviceConfig {
   std::string force;  // "sim", "falcon", "evdev:/dev/input/eventN"; empty = not set
   std::string glove;  // "none", "sim", "5dt", "opengloves:/dev/ttyUSB0"; empty = not set
+  /// The simulated force device's scripted hand: where it holds the grip (world frame, m) over
+  /// time from the session's first tick, as keyframes (Keyframe::translate_m; linear between keys,
+  /// held after the last, or looped). Absent: the built-in demo script. Real devices ignore it.
+  std::optional<Motion> sim_hand;
 };
 
 struct Scene {

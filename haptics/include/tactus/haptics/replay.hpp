@@ -49,6 +49,14 @@ struct ReplayOptions {
   /// callers that keep the rows as numbers rather than text.
   void (*row)(const ReplayRow& row, void* user) = nullptr;
   void* row_user = nullptr;
+  /// Around every tick, from the replaying thread, outside tick_ns: before_tick once the world's
+  /// time is set, after_tick with the tick's output and the device's velocity. The rigid bodies'
+  /// physics steps here (tactus::runtime::ReplayBodies), in turn with the ticks, so that a replay
+  /// of a scene with bodies is the same every time.
+  void (*before_tick)(HapticWorld& world, void* user) = nullptr;
+  void (*after_tick)(HapticWorld& world, const TickOutput& out, const Vec3& device_vel, double dt_s,
+                     void* user) = nullptr;
+  void* tick_user = nullptr;
 };
 
 struct ReplaySummary {

@@ -45,6 +45,10 @@ struct WorldOptions {
   /// damping and friction. Without the cap a jump drags the proxy along and the device's hand
   /// after it at the limiter's full force. 10 m/s, 1 cm a tick at 1 kHz: faster than a hand moves.
   double max_carry_speed_m_per_s = 10.0;
+  /// true: a rigid body (`dynamics` with a mass) is a moving object whose pose the caller sets
+  /// before every tick with set_object_pose, from the physics world (tactus::physics); false:
+  /// such a scene is refused (ErrorCode::unimplemented), never treated as static.
+  bool rigid_bodies = false;
   std::optional<double> proxy_radius_m;  // overrides scene.haptics.proxy_radius_m
 
   // Time-domain passivity observer / controller (Hannaford & Ryu). The observer pairs each
@@ -95,8 +99,8 @@ class HapticWorld {
   HapticWorld& operator=(const HapticWorld&) = delete;
 
   /// Only objects with a `haptic` block; meshes transformed to world coordinates (double), a
-  /// moving object's at its transform (its rest pose). Rigid bodies (`dynamics` with a mass) need
-  /// the physics world and are refused here (ErrorCode::unimplemented).
+  /// moving object's at its transform (its rest pose). Rigid bodies (`dynamics` with a mass) are
+  /// moving objects placed by the caller with WorldOptions::rigid_bodies, refused without it.
   [[nodiscard]] static Result<HapticWorld> build(const Scene& scene, const WorldOptions& opts = {});
 
   /// Moving objects (a scene's `motion`): places each at its pose for time `t_s` (seconds from the
@@ -109,8 +113,9 @@ class HapticWorld {
   [[nodiscard]] std::size_t moving_object_count() const noexcept;
   /// Kinematic control of a moving object (`scene_index` into Scene::objects): from now on it is at
   /// `pose` (rotation and translation; its scale stays) whatever its motion says, and the next
-  /// tick() carries and pushes the proxy by the change, like a motion's. False (nothing changed)
-  /// for an object without a motion or a non-finite pose. Real-time (a scan of the moving objects).
+  /// tick() carries and pushes the proxy by the change, like a motion's. A rigid body is placed
+  /// this way every tick. False (nothing changed) for an object that does not move or a
+  /// non-finite pose. Real-time (a scan of the moving objects).
   bool set_object_pose(std::size_t scene_index, const RigidPose& pose) noexcept;
   /// Replaces touchable object `object`'s haptic material (index into objects()); the next tick's
   /// force uses it. False for an index out of range. Real-time.

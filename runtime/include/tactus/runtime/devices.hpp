@@ -7,12 +7,14 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "tactus/core/clock.hpp"
 #include "tactus/core/device.hpp"
+#include "tactus/core/motion.hpp"
 #include "tactus/core/result.hpp"
 #include "tactus/runtime/session.hpp"
 #include "tactus/sim/hid/twins.hpp"
@@ -33,6 +35,9 @@ struct DeviceChoice {
   /// Ends a Falcon open part way (firmware load, homing) once set, besides SIGINT/SIGTERM where
   /// their handlers are installed (runtime::install_stop_signals). Opening installs no handler.
   const std::atomic<bool>* cancel = nullptr;
+  /// The simulated force device's scripted hand (a scene's devices.sim_hand, world frame);
+  /// absent: demo_hand_target_m.
+  std::optional<Motion> sim_hand;
 };
 
 /// What a device's driver counted of its traffic, in the driver's own terms (frames decoded,

@@ -19,6 +19,7 @@
 #include "tactus/core/triple_buffer.hpp"
 #include "tactus/haptics/effects.hpp"
 #include "tactus/haptics/world.hpp"
+#include "tactus/runtime/body_coupling.hpp"
 #include "tactus/runtime/finger_forces.hpp"
 #include "tactus/runtime/limited_output.hpp"
 #include "tactus/runtime/session.hpp"
@@ -105,6 +106,9 @@ class HapticPipeline {
   /// Publishes the moving objects' poses every tick (the render loop is the buffer's one reader).
   /// Only a world with moving objects has any; a static scene's tick never touches the buffer.
   void publish_poses_to(TripleBuffer<ObjectPoses>* poses) noexcept { poses_ = poses; }
+  /// The rigid bodies: every tick places them where the physics thread last put them (in the
+  /// fingertips' worlds too) and pushes the one the proxy touches. nullptr: a scene without them.
+  void attach_bodies(BodyCoupling* bodies) noexcept { bodies_ = bodies; }
   /// The scene's haptic effects: their force is added to the world's before the limiter.
   void set_effects(haptics::HapticEffects effects) noexcept { effects_ = std::move(effects); }
   [[nodiscard]] const haptics::HapticEffects& effects() const noexcept { return effects_; }
@@ -164,6 +168,7 @@ class HapticPipeline {
   bool moving_ = false;  // the world has moving objects
   std::int64_t first_deadline_ns_ = -1;
   TripleBuffer<ObjectPoses>* poses_ = nullptr;
+  BodyCoupling* bodies_ = nullptr;
   bool was_ok_ = false;
   HapticPipelineStats stats_;
 };

@@ -143,6 +143,11 @@ struct SessionReport {
   std::string trace_error;          // the streamed trace could not be completed
   std::string cpu_latency = "not requested";  // the /dev/cpu_dma_latency request (CpuLatencyHold::state)
   PeriodicStats haptic;
+  /// The physics thread's (a scene with rigid bodies; bodies 0 and no ticks otherwise). Its step
+  /// time is tick_compute_ns.
+  PeriodicStats physics;
+  std::size_t bodies = 0;
+  std::uint64_t physics_speeds_clamped = 0, physics_pushes_clamped = 0, physics_pushes_dropped = 0;
   double haptic_hz = 0.0;
   double render_hz = 0.0;
   /// The rate the render loop paced itself to: the rate asked for, or in a window the monitor's

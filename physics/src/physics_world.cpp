@@ -192,9 +192,9 @@ struct PhysicsWorld::Impl {
         add(triangle_shape(so, true), 0.0, btTransform::getIdentity(), collider_friction, collider_restitution);
       }
     }
-    if (bodies.size() > kMaxMovingObjects) {
+    if (bodies.size() > opts.max_bodies) {
       return Status{
-          Error{"scene: more than " + std::to_string(kMaxMovingObjects) + " rigid bodies", ErrorCode::out_of_range}};
+          Error{"scene: more than " + std::to_string(opts.max_bodies) + " rigid bodies", ErrorCode::out_of_range}};
     }
     applied_impulse.assign(bodies.size(), Vec3{});
     applied_moment.assign(bodies.size(), Vec3{});

@@ -9,12 +9,13 @@ add_executable(tactus
   cmd_bench_haptics.cpp
   cmd_render.cpp
   cmd_bench_render.cpp
+  cmd_bench_physics.cpp
   cmd_bottleneck.cpp
   cmd_devices.cpp
   cmd_check_device.cpp
   cmd_hid.cpp
   cmd_scene.cpp)
-target_link_libraries(tactus PRIVATE tactus::runtime tactus::bench_haptics tactus::bench_render CLI11::CLI11
+target_link_libraries(tactus PRIVATE tactus::runtime tactus::bench_haptics tactus::bench_render tactus::bench_physics CLI11::CLI11
                                      nlohmann_json::nlohmann_json)
 tactus_set_warnings(tactus)
 install(TARGETS tactus RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

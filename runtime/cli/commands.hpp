@@ -21,6 +21,7 @@ void add_replay_command(CLI::App& app, int& exit_code);           // cmd_replay.
 void add_bench_haptics_command(CLI::App& bench, int& exit_code);  // cmd_bench_haptics.cpp
 void add_render_command(CLI::App& app, int& exit_code);           // cmd_render.cpp      (render)
 void add_bench_render_command(CLI::App& bench, int& exit_code);   // cmd_bench_render.cpp
+void add_bench_physics_command(CLI::App& bench, int& exit_code);  // cmd_bench_physics.cpp
 void add_bottleneck_command(CLI::App& app, int& exit_code);       // cmd_bottleneck.cpp
 void add_devices_command(CLI::App& app, int& exit_code);          // cmd_devices.cpp     (drivers)
 void add_hid_command(CLI::App& app, int& exit_code);              // cmd_hid.cpp

@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   bench->require_subcommand(1);
   tactus::cli::add_bench_haptics_command(*bench, exit_code);
   tactus::cli::add_bench_render_command(*bench, exit_code);
+  tactus::cli::add_bench_physics_command(*bench, exit_code);
 
   tactus::cli::refuse_nonfinite_numbers(app);
 

@@ -538,6 +538,7 @@ INSTANTIATE_TEST_SUITE_P(
     LongCommands, CliStop,
     ::testing::Values(
         StopCase{"bench_haptics", "bench haptics --quick --json old.json", "INT", 130, true},
+        StopCase{"bench_physics", "bench physics --duration 60 --json old.json", "INT", 130, true},
         StopCase{"bench_render", "bench render --models torus134754 --json old.json", "INT", 130, true},
         StopCase{"bench_render_term", "bench render --models torus134754 --json old.json", "TERM", 143, true},
         StopCase{"bottleneck", "bottleneck --json old.json", "INT", 130, true},

@@ -22,7 +22,8 @@ struct Rig {
   std::vector<TickRecord> records;
   std::unique_ptr<HapticPipeline> pipe;
 
-  explicit Rig(std::size_t record_capacity = 0, Scene with = demo_scene()) : scene(std::move(with)) {
+  explicit Rig(std::size_t record_capacity = 0, Scene with = demo_scene(), bool rigid_bodies = false)
+      : scene(std::move(with)) {
     DeviceChoice choice;
     choice.glove = "none";  // a glove's I/O thread allocates on its own; count the haptic tick alone
     auto d = open_devices(choice, clock);
@@ -31,6 +32,7 @@ struct Rig {
     if (dev.on_start) dev.on_start();
     haptics::WorldOptions wo;
     wo.device = dev.force->info();
+    wo.rigid_bodies = rigid_bodies;
     auto w = haptics::HapticWorld::build(scene, wo);
     EXPECT_TRUE(w.ok()) << w.error().message;
     records.reserve(record_capacity);
@@ -127,6 +129,32 @@ TEST(HapticPipeline, PublishesMovingObjectPosesAtTheDeadlinesTimeWithoutAllocati
   for (std::uint64_t i = 0; i < 10; ++i)
     still.pipe->tick(still.clock.now_ns(), i, t0 + static_cast<std::int64_t>(i) * 1'000'000);
   EXPECT_EQ(none.read().seq, 0u) << "a static scene publishes no poses";
+}
+
+// The demo's sphere as a rigid body, resting on the floor: every tick places it where the physics
+// world last put it and pushes it where the simulated hand comes down on it, without a heap allocation
+// (the physics steps between the ticks, outside what is counted, as on its own thread).
+TEST(HapticPipeline, TicksWithRigidBodiesMakeNoHeapAllocationAndPushTheTouchedBody) {
+  Scene scene = demo_scene();
+  scene.objects[1].dynamics = Dynamics{0.5, 0.0, 0.5, BodyShape::sphere};
+  Rig rig(0, scene, true);
+  auto pw = physics::PhysicsWorld::build(scene);
+  ASSERT_TRUE(pw.ok()) << pw.error().message;
+  physics::PhysicsWorld& physics = *pw;
+  physics::BodyLink link;
+  BodyCoupling coupling(scene, physics, link);
+  rig.pipe->attach_bodies(&coupling);
+  std::uint64_t allocated = 0;
+  for (std::uint64_t i = 0; i < 3200; ++i) {
+    physics.step_linked(link, static_cast<double>(i) * 1e-3);
+    const std::uint64_t before = heap_allocations();
+    rig.pipe->tick(rig.clock.now_ns(), i);
+    if (i >= 200) allocated += heap_allocations() - before;
+    rig.clock.sleep_until_ns(rig.clock.now_ns() + 200'000);
+  }
+  EXPECT_EQ(allocated, 0u) << "a haptic tick with rigid bodies allocated";
+  EXPECT_LT(coupling.totals().impulse_n_s[0].y, -1e-3) << "the hand pressed down on the body";
+  EXPECT_LE(rig.pipe->stats().max_force_n, rig.dev.force->info().max_force_n);
 }
 
 TEST(HapticPipeline, TicksMakeNoHeapAllocation) {

@@ -35,6 +35,10 @@ struct PhysicsOptions {
   /// body by a step, which feeds its contact modes (a box pressed onto the floor rocks and gains
   /// energy); the damper takes that energy out. The user does not feel it.
   double coupling_damping_ratio = 0.5;
+  /// Bodies a world may hold. A scene file holds at most kMaxMovingObjects moving objects (its
+  /// parser refuses more), as many as a BodyLink carries; a benchmark built from a Scene value
+  /// may raise this, and then steps them all without a link.
+  std::size_t max_bodies = kMaxMovingObjects;
 };
 
 /// What the haptic thread's proxies have pushed each body with, summed since the session began:

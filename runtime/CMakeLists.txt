@@ -6,6 +6,7 @@ tactus_add_library(NAME runtime SOURCES
   src/session.cpp
   src/haptic_pipeline.cpp
   src/body_coupling.cpp
+  src/grasp.cpp
   src/render_loop.cpp
   src/frame_pacer.cpp
   src/adaptive_resolution.cpp

@@ -58,6 +58,8 @@ struct PhysicsWorld::Impl {
     std::uint32_t scene_index = 0;
     Vec3 com_local;  // centre of mass in the scaled object frame
     double mass = 0.0;
+    btVector3 inertia{0, 0, 0};  // local, at mass
+    bool held = false;           // kinematic, following a grasp
   };
   struct Kinematic {
     btRigidBody* rigid = nullptr;
@@ -158,7 +160,9 @@ struct PhysicsWorld::Impl {
     r->setCcdMotionThreshold(smallest * 0.5);
     r->setCcdSweptSphereRadius(smallest * 0.8);
     body_of_scene[i] = static_cast<int>(bodies.size());
-    bodies.push_back({r, static_cast<std::uint32_t>(i), c, d.mass_kg});
+    btVector3 inertia(0, 0, 0);
+    r->getCollisionShape()->calculateLocalInertia(d.mass_kg, inertia);
+    bodies.push_back({r, static_cast<std::uint32_t>(i), c, d.mass_kg, inertia, false});
     return Ok{};
   }
 
@@ -201,7 +205,49 @@ struct PhysicsWorld::Impl {
     return Ok{};
   }
 
+  /// A grasp takes the body: kinematic (Bullet moves it to its motion state's transform each step
+  /// and derives its velocity), out of the pushes' and the speed clamp's reach.
+  void hold(std::size_t k) {
+    Body& b = bodies[k];
+    btRigidBody* r = b.rigid;
+    world.removeRigidBody(r);
+    r->setCollisionFlags(r->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
+    r->setMassProps(0.0, btVector3(0, 0, 0));
+    r->setLinearVelocity(btVector3(0, 0, 0));
+    r->setAngularVelocity(btVector3(0, 0, 0));
+    r->getMotionState()->setWorldTransform(r->getCenterOfMassTransform());
+    world.addRigidBody(r);
+    r->setActivationState(DISABLE_DEACTIVATION);
+    b.held = true;
+  }
+
+  /// The grasp lets go: dynamic again where the hand left it, moving as the hand moved.
+  void release(std::size_t k, const Vec3& velocity) {
+    Body& b = bodies[k];
+    btRigidBody* r = b.rigid;
+    world.removeRigidBody(r);
+    r->setCollisionFlags(r->getCollisionFlags() & ~btCollisionObject::CF_KINEMATIC_OBJECT);
+    r->setMassProps(b.mass, b.inertia);
+    r->updateInertiaTensor();
+    r->setLinearVelocity(is_finite(velocity) ? bt(velocity) : btVector3(0, 0, 0));
+    r->setAngularVelocity(btVector3(0, 0, 0));
+    world.addRigidBody(r);
+    r->setActivationState(DISABLE_DEACTIVATION);
+    b.held = false;
+  }
+
+  void place_held(std::size_t k, const RigidPose& pose) {
+    const Body& b = bodies[k];
+    const Quat q = normalized(pose.rotation);
+    if (!is_finite(pose.translation_m) || !std::isfinite(q.w) || !std::isfinite(q.x) || !std::isfinite(q.y) ||
+        !std::isfinite(q.z)) {
+      return;
+    }
+    b.rigid->getMotionState()->setWorldTransform(btTransform(bt(q), bt(pose.translation_m + rotate(q, b.com_local))));
+  }
+
   void apply(std::size_t k, Vec3 force, Vec3 torque) {
+    if (bodies[k].held) return;  // the hand holds it: pushes do not move it
     if (!is_finite(force) || !is_finite(torque)) {
       ++stats.pushes_dropped;
       return;
@@ -223,6 +269,7 @@ struct PhysicsWorld::Impl {
 
   void clamp_speeds() {
     for (const Body& b : bodies) {
+      if (b.held) continue;
       btRigidBody* r = b.rigid;
       bool clamped = false;
       const btVector3 v = r->getLinearVelocity();
@@ -303,6 +350,11 @@ void PhysicsWorld::take_pushes(BodyLink& link) noexcept {
     const Vec3 mc = dm - cross(w.com(k), dj);
     w.apply(k, dj / w.opts.dt_s, mc / w.opts.dt_s);
   }
+  for (std::size_t k = 0; k < n; ++k) {
+    if (p.held[k] != 0 && !w.bodies[k].held) w.hold(k);
+    if (p.held[k] == 0 && w.bodies[k].held) w.release(k, p.release_velocity_m_per_s[k]);
+    if (w.bodies[k].held) w.place_held(k, p.held_pose[k]);
+  }
   w.contact = p;
   w.have_contact = true;
 }
@@ -311,7 +363,7 @@ void PhysicsWorld::Impl::damp_contacts() {
   if (!have_contact) return;
   const std::size_t n = std::min<std::size_t>(contact.count, bodies.size());
   for (std::size_t k = 0; k < n; ++k) {
-    if (contact.contact_seq[k] == 0 || contact.contact_seq[k] != contact.seq) continue;  // not touched now
+    if (contact.contact_seq[k] == 0 || contact.contact_seq[k] != contact.seq || bodies[k].held) continue;
     const Vec3 nrm = contact.contact_normal[k];
     const Vec3 at = contact.contact_at_m[k];
     const double kk = contact.contact_stiffness_n_per_m[k];
@@ -377,6 +429,7 @@ Vec3 PhysicsWorld::angular_velocity_rad_per_s(std::size_t body) const noexcept {
   return from_bt(impl_->bodies[body].rigid->getAngularVelocity());
 }
 double PhysicsWorld::mass_kg(std::size_t body) const noexcept { return impl_->bodies[body].mass; }
+bool PhysicsWorld::held(std::size_t body) const noexcept { return impl_->bodies[body].held; }
 
 double PhysicsWorld::kinetic_energy_j() const noexcept {
   double e = 0.0;

@@ -12,6 +12,33 @@ BodyCoupling::BodyCoupling(const Scene& scene, const physics::PhysicsWorld& phys
     if (scene.objects[i].haptic) body_of_touchable_.push_back(physics.body_of(i));
   }
   totals_.count = static_cast<std::uint32_t>(std::min(physics.body_count(), kMaxMovingObjects));
+  for (std::size_t k = 0; k < totals_.count; ++k)
+    graspable_.push_back(scene.objects[physics.body_object(k)].graspable ? 1 : 0);
+}
+
+void BodyCoupling::hold(int body, const RigidPose& pose) noexcept {
+  if (body < 0 || static_cast<std::uint32_t>(body) >= totals_.count) return;
+  totals_.held[body] = 1;
+  totals_.held_pose[body] = pose;
+}
+
+void BodyCoupling::release(int body, const Vec3& velocity) noexcept {
+  if (body < 0 || static_cast<std::uint32_t>(body) >= totals_.count) return;
+  totals_.held[body] = 0;
+  totals_.release_velocity_m_per_s[body] = is_finite(velocity) ? velocity : Vec3{};
+}
+
+bool BodyCoupling::pose_of(int body, RigidPose& out) const noexcept {
+  if (!have_poses_ || body < 0) return false;
+  const ObjectPoses& p = link_.poses.front();
+  if (static_cast<std::uint32_t>(body) >= p.count) return false;
+  out = p.poses[body].pose;
+  return true;
+}
+
+bool BodyCoupling::graspable(int body) const noexcept {
+  return body >= 0 && static_cast<std::size_t>(body) < graspable_.size() &&
+         graspable_[static_cast<std::size_t>(body)] != 0;
 }
 
 bool BodyCoupling::acquire() noexcept {
@@ -70,6 +97,9 @@ void BodyCoupling::publish() noexcept {
   std::copy_n(totals_.device_velocity_m_per_s, totals_.count, back.device_velocity_m_per_s);
   std::copy_n(totals_.contact_force_n, totals_.count, back.contact_force_n);
   std::copy_n(totals_.contact_stiffness_n_per_m, totals_.count, back.contact_stiffness_n_per_m);
+  std::copy_n(totals_.held, totals_.count, back.held);
+  std::copy_n(totals_.held_pose, totals_.count, back.held_pose);
+  std::copy_n(totals_.release_velocity_m_per_s, totals_.count, back.release_velocity_m_per_s);
   link_.pushes.publish();
 }
 

@@ -44,19 +44,38 @@ void HapticPipeline::tick(std::int64_t wake_ns, std::uint64_t index, std::int64_
     last_sample_seq_ = sample_.seq;
   }
   stats_.max_force_n = std::max(stats_.max_force_n, norm(force_.command()));
-  if (bodies_ != nullptr) {
-    if (sensed.usable && sensed.out.object >= 0) {
-      const auto touched = static_cast<std::size_t>(sensed.out.object);
-      const double k = touched < world_.object_count() ? world_.objects()[touched].material.stiffness_n_per_m : 0.0;
-      bodies_->push(sensed.out, force_.command(), sample_.velocity_m_per_s, k, world_.proxy_radius_m(), config_.dt_s);
-    }
-    bodies_->publish();
-  }
+  if (bodies_ != nullptr) push_bodies(sensed, glove);
   publish(index, t_force, sensed, glove);
   // The force is out: refill the world's query caches ahead of the proxy for the next tick.
   if (sensed.usable) world_.prepare_next_tick();
   record(wake_ns, t_force, deadline_ns, sensed);
   if (hook_ != nullptr) tell_hook(index, wake_ns, sensed, glove);
+}
+
+void HapticPipeline::push_bodies(const Sensed& sensed, const GloveRead& glove) noexcept {
+  auto stiffness = [this](std::int32_t object) {
+    const auto o = static_cast<std::size_t>(object);
+    return object >= 0 && o < world_.object_count() ? world_.objects()[o].material.stiffness_n_per_m : 0.0;
+  };
+  if (sensed.usable && sensed.out.object >= 0) {
+    bodies_->push(sensed.out, force_.command(), sample_.velocity_m_per_s, stiffness(sensed.out.object),
+                  world_.proxy_radius_m(), config_.dt_s);
+  }
+  if (fingers_) {
+    // Without a usable glove and device no finger touches anything: a held body is let go.
+    std::array<FingerContact, HandPose::kFingers> contacts{};
+    for (std::size_t f = 0; f < contacts.size() && glove.ok && sensed.usable; ++f) {
+      const haptics::TickOutput& out = fingers_->outputs()[f];
+      if (out.contacts == 0) continue;
+      contacts[f] = {out.object, out.force_n};
+      // A fingertip pushes with its whole contact force: the servos resist the finger, no limiter
+      // scales what the finger does.
+      bodies_->push(out, out.force_n, fingers_->velocities()[f], stiffness(out.object), fingers_->fingertip_radius_m(),
+                    config_.dt_s);
+    }
+    grasp_.tick(contacts, fingers_->palm_m(), config_.dt_s, *bodies_);
+  }
+  bodies_->publish();
 }
 
 void HapticPipeline::tell_hook(std::uint64_t index, std::int64_t wake_ns, const Sensed& sensed,

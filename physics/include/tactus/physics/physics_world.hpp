@@ -55,6 +55,11 @@ struct BodyPushes {
   Vec3 device_velocity_m_per_s[kMaxMovingObjects];
   double contact_force_n[kMaxMovingObjects] = {};  // the push's magnitude that tick
   double contact_stiffness_n_per_m[kMaxMovingObjects] = {};
+  /// Grasped: the body is kinematic at held_pose (the object-pose convention) until held drops to
+  /// 0, when it is dynamic again with release_velocity; pushes on a held body are ignored.
+  std::uint8_t held[kMaxMovingObjects] = {};
+  RigidPose held_pose[kMaxMovingObjects];
+  Vec3 release_velocity_m_per_s[kMaxMovingObjects];
 };
 
 /// The haptic thread's and the physics thread's channels. Neither side ever waits.
@@ -109,6 +114,8 @@ class PhysicsWorld {
   [[nodiscard]] Vec3 velocity_m_per_s(std::size_t body) const noexcept;
   [[nodiscard]] Vec3 angular_velocity_rad_per_s(std::size_t body) const noexcept;
   [[nodiscard]] double mass_kg(std::size_t body) const noexcept;
+  /// Held by a grasp (kinematic, following the hand) since the last take_pushes.
+  [[nodiscard]] bool held(std::size_t body) const noexcept;
   /// Kinetic energy of every body, J.
   [[nodiscard]] double kinetic_energy_j() const noexcept;
   [[nodiscard]] const PhysicsStats& stats() const noexcept;

@@ -35,6 +35,16 @@ class BodyCoupling {
   /// Hands the totals to the physics thread (once per tick).
   void publish() noexcept;
 
+  /// A grasp holds body `body` at `pose` this tick (the object-pose convention): the physics
+  /// world moves it there as a kinematic body and ignores pushes on it. Call every tick it is held.
+  void hold(int body, const RigidPose& pose) noexcept;
+  /// The grasp lets go: the body is dynamic again, moving at `velocity`.
+  void release(int body, const Vec3& velocity) noexcept;
+  /// Body `body`'s pose as last acquired; false while none was.
+  [[nodiscard]] bool pose_of(int body, RigidPose& out) const noexcept;
+  /// Whether the scene marks body `body` graspable.
+  [[nodiscard]] bool graspable(int body) const noexcept;
+
   /// The body (slot) of touchable object `object`, -1 when it is none.
   [[nodiscard]] int body_of_touchable(std::int32_t object) const noexcept;
   [[nodiscard]] const physics::BodyPushes& totals() const noexcept { return totals_; }
@@ -42,6 +52,7 @@ class BodyCoupling {
  private:
   physics::BodyLink& link_;
   std::vector<int> body_of_touchable_;
+  std::vector<std::uint8_t> graspable_;  // per body
   physics::BodyPushes totals_{};
   bool have_poses_ = false;
 };

@@ -45,9 +45,11 @@ class FingerForces {
     if (!usable || !is_finite(device_world_m)) {
       was_usable_ = false;
       last_ = out;
+      outputs_ = {};
       return out;
     }
-    const auto tips = fingertips_m(pose, device_world_m + kHandAboveDevice);
+    palm_ = device_world_m + kHandAboveDevice;
+    const auto tips = fingertips_m(pose, palm_);
     for (std::size_t i = 0; i < worlds_.size(); ++i) {
       if (!was_usable_) {
         worlds_[i].reset(tips[i]);
@@ -56,6 +58,8 @@ class FingerForces {
       const Vec3 v = dt_s > 0.0 ? (tips[i] - prev_[i]) / dt_s : Vec3{};
       prev_[i] = tips[i];
       const haptics::TickOutput t = worlds_[i].tick(tips[i], v, dt_s);
+      outputs_[i] = t;
+      velocities_[i] = v;
       const double f = norm(t.force_n);
       out[i] = std::isfinite(f) ? static_cast<float>(std::min(1.0, f / opts_.full_force_n)) : 0.0f;
       contacts_[i] = t.contacts;
@@ -72,6 +76,12 @@ class FingerForces {
 
   [[nodiscard]] const std::array<float, HandPose::kFingers>& last() const noexcept { return last_; }
   [[nodiscard]] const std::array<std::uint32_t, HandPose::kFingers>& contacts() const noexcept { return contacts_; }
+  /// The last tick's fingertip outputs (zero when the pose was not usable), their velocities and
+  /// the palm's position: what pushes rigid bodies and grasps them.
+  [[nodiscard]] const std::array<haptics::TickOutput, HandPose::kFingers>& outputs() const noexcept { return outputs_; }
+  [[nodiscard]] const std::array<Vec3, HandPose::kFingers>& velocities() const noexcept { return velocities_; }
+  [[nodiscard]] const Vec3& palm_m() const noexcept { return palm_; }
+  [[nodiscard]] double fingertip_radius_m() const noexcept { return opts_.fingertip_radius_m; }
   [[nodiscard]] const haptics::HapticWorld& world(int finger) const noexcept {
     return worlds_[static_cast<std::size_t>(finger)];
   }
@@ -84,6 +94,9 @@ class FingerForces {
   std::array<Vec3, HandPose::kFingers> prev_{};
   std::array<float, HandPose::kFingers> last_{};
   std::array<std::uint32_t, HandPose::kFingers> contacts_{};
+  std::array<haptics::TickOutput, HandPose::kFingers> outputs_{};
+  std::array<Vec3, HandPose::kFingers> velocities_{};
+  Vec3 palm_;
   bool was_usable_ = false;
 };
 

@@ -21,6 +21,7 @@
 #include "tactus/haptics/world.hpp"
 #include "tactus/runtime/body_coupling.hpp"
 #include "tactus/runtime/finger_forces.hpp"
+#include "tactus/runtime/grasp.hpp"
 #include "tactus/runtime/limited_output.hpp"
 #include "tactus/runtime/session.hpp"
 
@@ -107,7 +108,8 @@ class HapticPipeline {
   /// Only a world with moving objects has any; a static scene's tick never touches the buffer.
   void publish_poses_to(TripleBuffer<ObjectPoses>* poses) noexcept { poses_ = poses; }
   /// The rigid bodies: every tick places them where the physics thread last put them (in the
-  /// fingertips' worlds too) and pushes the one the proxy touches. nullptr: a scene without them.
+  /// fingertips' worlds too) and pushes the ones the proxy and the fingertips touch; with finger
+  /// servos the glove's hand grasps graspable ones (Grasp). nullptr: a scene without them.
   void attach_bodies(BodyCoupling* bodies) noexcept { bodies_ = bodies; }
   /// The scene's haptic effects: their force is added to the world's before the limiter.
   void set_effects(haptics::HapticEffects effects) noexcept { effects_ = std::move(effects); }
@@ -122,6 +124,7 @@ class HapticPipeline {
   [[nodiscard]] const HapticPipelineStats& stats() const noexcept { return stats_; }
   [[nodiscard]] bool has_glove() const noexcept { return glove_ != nullptr; }
   [[nodiscard]] bool drives_finger_servos() const noexcept { return fingers_.has_value(); }
+  [[nodiscard]] const Grasp& grasp() const noexcept { return grasp_; }
 
  private:
   /// The device's side of a tick: its sample in the world and what the world made of it.
@@ -141,6 +144,8 @@ class HapticPipeline {
   void guard_deadline(std::int64_t wake_ns) noexcept;
   GloveRead read_glove(const Sensed& sensed) noexcept;
   void publish(std::uint64_t index, std::int64_t t_force_ns, const Sensed& sensed, const GloveRead& glove) noexcept;
+  /// The proxies' pushes on the bodies, the grasp, and the totals handed to the physics thread.
+  void push_bodies(const Sensed& sensed, const GloveRead& glove) noexcept;
   /// The moving objects' time of this tick: seconds from the first tick's deadline (a skipped
   /// period still passes), from the tick index where the deadline is not known.
   [[nodiscard]] double motion_time(std::uint64_t index, std::int64_t deadline_ns) noexcept;
@@ -169,6 +174,7 @@ class HapticPipeline {
   std::int64_t first_deadline_ns_ = -1;
   TripleBuffer<ObjectPoses>* poses_ = nullptr;
   BodyCoupling* bodies_ = nullptr;
+  Grasp grasp_;
   bool was_ok_ = false;
   HapticPipelineStats stats_;
 };

@@ -10,7 +10,7 @@ if [ ! -f "$dir/compile_commands.json" ]; then
   exit 2
 fi
 mapfile -t files < <(git ls-files 'core/*.cpp' 'haptics/*.cpp' 'render/*.cpp' 'drivers/*.cpp' 'sim/*.cpp' \
-                                  'runtime/*.cpp' 'python/*.cpp' 'bench/*/bench.cpp' 'bench/render/scenes.cpp' | grep -v '/fuzz/')
+                                  'runtime/*.cpp' 'physics/*.cpp' 'python/*.cpp' 'bench/*/bench.cpp' 'bench/render/scenes.cpp' | grep -v '/fuzz/')
 echo "tidy: ${#files[@]} files, $(nproc) jobs"
 run-clang-tidy-14 -quiet -p "$dir" -j "$(nproc)" "${files[@]/#/$PWD/}" >"$dir/tidy.log" 2>&1 || {
   grep -E '(warning|error):' "$dir/tidy.log" | sort -u >&2

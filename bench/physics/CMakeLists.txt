@@ -1,6 +1,14 @@
+# Bullet's allocations inside physics steps (the reason the bodies step on their own thread):
+# the program replaces malloc, which a sanitizer's runtime owns, so it is left out of those builds.
+if(NOT TACTUS_SANITIZE)
+  add_executable(physics_step_allocations step_allocations.cpp)
+  target_link_libraries(physics_step_allocations PRIVATE tactus::physics)
+  tactus_set_warnings(physics_step_allocations)
+endif()
+
 # The rigid-body engine comparison behind docs/physics.md: MuJoCo 2.2 against Bullet 3.24 (double
 # precision) on the moving world's scenes. Built when both engines are installed (install-deps.sh
-# installs them); nothing else links either engine.
+# installs them); only this program links MuJoCo.
 # Debian's mujocoConfig.cmake names qhull's include folder, which libmujoco-dev does not pull in:
 # the header and the library are found directly instead.
 find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h)

@@ -215,6 +215,38 @@ TEST(Session, StopFlagEndsAnOpenEndedSession) {
   EXPECT_GE(r->haptic.ticks + r->haptic.missed, 250u) << "the loop ran the 300 ms before the stop";
 }
 
+// A scene with a rigid body adds a third loop: the physics thread steps the demo's sphere (a body
+// here, resting on the floor) while the simulated hand presses on it. Under TSan the three share
+// only triple buffers.
+TEST(Session, RigidBodiesStepOnTheirOwnThreadBesideBothLoops) {
+  Clock& clock = MonotonicClock::instance();
+  auto dev = open_devices(DeviceChoice{}, clock);
+  ASSERT_TRUE(dev.ok()) << dev.error().message;
+  SessionDevices sd;
+  sd.force = dev->force.get();
+  sd.mapping = dev->mapping;
+  sd.on_start = dev->on_start;
+  Scene scene = demo_scene();
+  scene.objects[1].dynamics = Dynamics{0.5, 0.0, 0.5, BodyShape::sphere};
+  SessionOptions opt = test_support::headless_options(2.0, 64, 48);
+  std::atomic<bool> stop{false};
+  const std::int64_t t_call = clock.now_ns();
+  auto r = run_session(scene, sd, opt, clock, stop);
+  const double call_s = test_support::seconds_since(clock, t_call);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->bodies, 1u);
+  test_support::expect_every_period_accounted(r->physics.ticks, r->physics.missed, opt.duration_s, call_s,
+                                              opt.haptic_hz);
+  test_support::expect_every_period_accounted(r->haptic.ticks, r->haptic.missed, opt.duration_s, call_s, opt.haptic_hz);
+  EXPECT_EQ(r->physics_pushes_dropped, 0u);
+  EXPECT_LE(r->max_force_n, r->max_force_limit_n);
+  // A static scene starts no physics thread.
+  auto still = run_session(demo_scene(), sd, test_support::headless_options(0.3, 64, 48), clock, stop);
+  ASSERT_TRUE(still.ok());
+  EXPECT_EQ(still->bodies, 0u);
+  EXPECT_EQ(still->physics.ticks, 0u);
+}
+
 // `tactus run --trace`: the trace streams to its file while the session runs (nothing kept in
 // memory, so no length limit), one complete row per tick, renamed into place when it ends.
 TEST(Session, AStreamedTraceHasEveryTickWithoutKeepingThemInMemory) {

@@ -1,7 +1,9 @@
 // The hard cases of the proxy: each one its own test.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "helpers.hpp"
@@ -307,6 +309,61 @@ TEST(HardCases, ResetWithinTheProxyRadiusPushesTheProxyOut) {
   EXPECT_NEAR(w.proxy_m().y, 0.01, 1e-8);
   const auto out = w.tick({0.1, 0.004, 0.0}, {}, kDt);
   EXPECT_NEAR(out.force_n.y, 1000 * 0.006, 1e-4);
+}
+
+}  // namespace
+}  // namespace tactus::haptics
+
+namespace tactus::haptics {
+namespace {
+
+/// The largest turn of the force's direction in one tick, degrees, of a proxy sliding 2 mm deep
+/// on a force-shaded 32 × 16 sphere of radius 5 cm along a great circle tilted to cross facets,
+/// edges and vertices obliquely, at 1 rad/s for one turn (the surface under it turns 0.0573° a
+/// tick); `shading` off gives the faceted force.
+double largest_force_turn_deg(bool shading) {
+  const double r = 0.05;
+  auto w = test::world_or_die(
+      test::scene_with(test::object("ball", make_sphere(r, 32, 16), test::material(800, 0, 0, shading)), 0.002));
+  // The path's plane: normal a, through the centre, spanned by u and v.
+  const Vec3 a = normalized(Vec3{0.31, 0.27, 0.91});
+  const Vec3 u = normalized(cross(a, Vec3{0, 1, 0}));
+  const Vec3 v = cross(a, u);
+  const double depth = 0.002, reach = r + 0.002 - depth;  // the proxy's centre rides at r + radius
+  auto at = [&](double t) { return (u * std::cos(t) + v * std::sin(t)) * reach; };
+  w.reset(at(0.0) * 1.2);
+  for (int i = 0; i < 50; ++i) (void)w.tick(at(0.0) * (1.2 - 0.2 * i / 50.0), {}, 1e-3);
+  Vec3 last;
+  double worst = 0.0;
+  for (int i = 0; i <= 6283; ++i) {
+    const double t = i * 1e-3;
+    const TickOutput out = w.tick(at(t), (u * -std::sin(t) + v * std::cos(t)) * reach, 1e-3);
+    EXPECT_GT(out.contacts, 0u) << "tick " << i;
+    const Vec3 d = normalized(out.force_n);
+    if (i > 0) {
+      const double turn = std::acos(std::clamp(dot(d, last), -1.0, 1.0)) * 180.0 / std::numbers::pi;
+      worst = std::max(worst, turn);
+    }
+    last = d;
+  }
+  return worst;
+}
+
+// Force shading turns the force with the surface rather than in facet-sized steps. Measured here:
+// shaded 0.27° at most in a tick, faceted 4.6°, the path 0.057°. The shaded force still turns
+// more than four times faster than the path for a tick where the proxy leaves a triangle: it
+// rests on that triangle's plane a little past its edge for a few ticks, where the normal
+// interpolated at the clamped closest point turns slowly, then catches up when the next triangle
+// takes over (docs/haptics.md).
+TEST(HardCases, ForceShadedSphereTurnsTheForceFarLessThanItsFacetsDo) {
+  const double path_deg_per_tick = 1e-3 * 180.0 / std::numbers::pi;  // 1 rad/s
+  const double shaded = largest_force_turn_deg(true);
+  const double faceted = largest_force_turn_deg(false);
+  std::printf("largest turn in a tick: shaded %.4f deg, faceted %.4f deg, path %.4f deg\n", shaded, faceted,
+              path_deg_per_tick);
+  EXPECT_GT(faceted, 3.0) << "the faceted force jumps at the 11-degree facet edges";
+  EXPECT_LT(shaded, 0.1 * faceted);
+  EXPECT_GT(shaded, path_deg_per_tick * 0.99) << "the force turns at least as the surface does";
 }
 
 }  // namespace

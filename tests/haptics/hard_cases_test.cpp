@@ -353,8 +353,8 @@ double largest_force_turn_deg(bool shading) {
 // shaded 0.27° at most in a tick, faceted 4.6°, the path 0.057°. The shaded force still turns
 // more than four times faster than the path for a tick where the proxy leaves a triangle: it
 // rests on that triangle's plane a little past its edge for a few ticks, where the normal
-// interpolated at the clamped closest point turns slowly, then catches up when the next triangle
-// takes over (docs/haptics.md).
+// interpolated at the clamped closest point turns slowly, then drops onto the next triangle's
+// plane and the force catches up (docs/haptics.md).
 TEST(HardCases, ForceShadedSphereTurnsTheForceFarLessThanItsFacetsDo) {
   const double path_deg_per_tick = 1e-3 * 180.0 / std::numbers::pi;  // 1 rad/s
   const double shaded = largest_force_turn_deg(true);

@@ -292,35 +292,46 @@ Vec3 unit_axis(const Reader& r) {
   return normalized(axis);
 }
 
-void read_keyframes(const Reader& r, Motion& m) {
-  r.expect_object({"type", "loop", "keys"});
-  m.loop = r.boolean("loop", false);
+/// The `keys` array of a keyframed motion or path: 1..kMaxKeyframes objects with the keys
+/// `allowed`, each read by `read_key` (which sets everything but t), t >= 0 and increasing.
+template <class ReadKey>
+void read_keys(const Reader& r, std::initializer_list<const char*> allowed, const char* what, Motion& m,
+               ReadKey read_key) {
   require(r.has("keys"), r.child("keys"), "missing");
   const auto& keys = r.at("keys");
   const std::string kp = r.child("keys");
   require(keys.is_array() && !keys.empty(), kp, "expected a non-empty array of keys");
   require(keys.size() <= kMaxKeyframes, kp,
-          std::to_string(keys.size()) + " keys, more than the " + std::to_string(kMaxKeyframes) + " a motion may have");
+          std::to_string(keys.size()) + " keys, more than the " + std::to_string(kMaxKeyframes) + " a " + what +
+              " may have");
   for (std::size_t i = 0; i < keys.size(); ++i) {
     const Reader k(keys[i], kp + "[" + std::to_string(i) + "]");
-    k.expect_object({"t", "translate", "rotate_deg"});
+    k.expect_object(allowed);
     Keyframe key;
     key.t_s = k.number("t", 0.0, true);
-    key.translate_m = k.vec3("translate", {});
-    key.rotate_deg = k.vec3("rotate_deg", {});
-    key.rotation = from_euler_deg(key.rotate_deg);
+    read_key(k, key);
     require(key.t_s >= 0.0, k.child("t"), "must be >= 0");
     if (i > 0) require(key.t_s > m.keys.back().t_s, k.child("t"), "must be greater than the previous key's t");
     m.keys.push_back(key);
   }
+  if (m.loop) require(m.keys.size() >= 2, kp, std::string("a looping ") + what + " needs at least two keys");
+}
+
+void read_keyframes(const Reader& r, Motion& m) {
+  r.expect_object({"type", "loop", "keys"});
+  m.loop = r.boolean("loop", false);
+  read_keys(r, {"t", "translate", "rotate_deg"}, "motion", m, [](const Reader& k, Keyframe& key) {
+    key.translate_m = k.vec3("translate", {});
+    key.rotate_deg = k.vec3("rotate_deg", {});
+    key.rotation = from_euler_deg(key.rotate_deg);
+  });
   if (m.loop) {
     const Keyframe& a = m.keys.front();
     const Keyframe& b = m.keys.back();
-    require(m.keys.size() >= 2, kp, "a looping motion needs at least two keys");
     const double turn = std::abs(a.rotation.w * b.rotation.w + a.rotation.x * b.rotation.x +
                                  a.rotation.y * b.rotation.y + a.rotation.z * b.rotation.z);
     require(norm(a.translate_m - b.translate_m) <= 1e-9 && turn >= 1.0 - 1e-12,
-            kp + "[" + std::to_string(m.keys.size() - 1) + "]",
+            r.child("keys") + "[" + std::to_string(m.keys.size() - 1) + "]",
             "a looping motion must end where it starts (the last key's pose equal to the first's), or the object "
             "jumps");
   }
@@ -333,27 +344,13 @@ Motion read_sim_hand(const Reader& r) {
   Motion m;
   m.type = MotionType::keyframes;
   m.loop = r.boolean("loop", false);
-  require(r.has("keys"), r.child("keys"), "missing");
-  const auto& keys = r.at("keys");
-  const std::string kp = r.child("keys");
-  require(keys.is_array() && !keys.empty(), kp, "expected a non-empty array of keys");
-  require(keys.size() <= kMaxKeyframes, kp,
-          std::to_string(keys.size()) + " keys, more than the " + std::to_string(kMaxKeyframes) + " a path may have");
-  for (std::size_t i = 0; i < keys.size(); ++i) {
-    const Reader k(keys[i], kp + "[" + std::to_string(i) + "]");
-    k.expect_object({"t", "position"});
-    Keyframe key;
-    key.t_s = k.number("t", 0.0, true);
+  read_keys(r, {"t", "position"}, "path", m, [](const Reader& k, Keyframe& key) {
     require(k.has("position"), k.child("position"), "missing");
     key.translate_m = k.vec3("position", {});
-    require(key.t_s >= 0.0, k.child("t"), "must be >= 0");
-    if (i > 0) require(key.t_s > m.keys.back().t_s, k.child("t"), "must be greater than the previous key's t");
-    m.keys.push_back(key);
-  }
+  });
   if (m.loop) {
-    require(m.keys.size() >= 2, kp, "a looping path needs at least two keys");
     require(norm(m.keys.front().translate_m - m.keys.back().translate_m) <= 1e-9,
-            kp + "[" + std::to_string(m.keys.size() - 1) + "]",
+            r.child("keys") + "[" + std::to_string(m.keys.size() - 1) + "]",
             "a looping path must end where it starts, or the hand jumps");
   }
   return m;

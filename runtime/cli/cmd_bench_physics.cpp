@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -46,25 +47,28 @@ int run(const Args& a, bool duration_given) {
   const std::atomic<bool>& stop = runtime::install_stop_signals();
   const int steps = static_cast<int>(duration * 1000.0);
   std::vector<StepRow> step_rows;
-  for (int n : {1, 10, 100}) {
-    auto r = physics::bench_step(n, steps, stop);
-    if (!r && r.error().code == ErrorCode::cancelled) {
-      std::cerr << "tactus bench physics: stopped; nothing written\n";
-      return stopped_exit_code();
-    }
-    if (!r) return fail(r.error().message);
-    step_rows.push_back(std::move(r).value());
-  }
   std::vector<TickRow> tick_rows;
-  for (int n : {0, 10}) {
-    auto r = physics::bench_tick(n, duration, stop);
-    if (!r && r.error().code == ErrorCode::cancelled) {
-      std::cerr << "tactus bench physics: stopped; nothing written\n";
-      return stopped_exit_code();
+  // Every row, the step costs then the ticks; a stop ends it with nothing written.
+  std::optional<Error> failed;
+  auto take = [&failed](auto result, auto& rows) {
+    if (!result) {
+      failed = result.error();
+      return false;
     }
-    if (!r) return fail(r.error().message);
-    tick_rows.push_back(std::move(r).value());
+    rows.push_back(std::move(result).value());
+    return true;
+  };
+  for (int n : {1, 10, 100}) {
+    if (!take(physics::bench_step(n, steps, stop), step_rows)) break;
   }
+  for (int n : {0, 10}) {
+    if (failed || !take(physics::bench_tick(n, duration, stop), tick_rows)) break;
+  }
+  if (failed && failed->code == ErrorCode::cancelled) {
+    std::cerr << "tactus bench physics: stopped; nothing written\n";
+    return stopped_exit_code();
+  }
+  if (failed) return fail(failed->message);
   std::printf("Physics step (Bullet 3.24, double, 1 ms), 2 cm boxes resting on a floor, %d steps:\n", steps);
   std::printf("  %7s %12s %12s %12s\n", "bodies", "median us", "p99 us", "max us");
   for (const auto& r : step_rows)

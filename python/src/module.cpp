@@ -212,6 +212,14 @@ class Bridge final : public app::Application {
     (void)world;
     call("on_button_changed", e);
   }
+  void on_grasped(app::World& world, const app::GraspEvent& e) override {
+    (void)world;
+    call("on_grasped", e);
+  }
+  void on_released(app::World& world, const app::GraspEvent& e) override {
+    (void)world;
+    call("on_released", e);
+  }
   void on_device_lost(app::World& world, const app::DeviceEvent& e) override {
     (void)world;
     call("on_device_lost", e);
@@ -658,6 +666,11 @@ PYBIND11_MODULE(_tactus, m) {
       .def_readonly("current", &app::ButtonEvent::current)
       .def_readonly("tick", &app::ButtonEvent::tick)
       .def_readonly("t_ns", &app::ButtonEvent::t_ns);
+  py::class_<app::GraspEvent>(m, "GraspEvent", "The glove's hand took hold of a rigid body or let it go.")
+      .def_readonly("object", &app::GraspEvent::object)
+      .def_readonly("tick", &app::GraspEvent::tick)
+      .def_readonly("t_ns", &app::GraspEvent::t_ns);
+
   py::class_<app::DeviceEvent>(m, "DeviceEvent", "The force device was lost or found again.")
       .def_readonly("tick", &app::DeviceEvent::tick)
       .def_readonly("t_ns", &app::DeviceEvent::t_ns);

@@ -65,6 +65,12 @@ class Application:
     def on_button_changed(self, world, event):
         """A device's buttons changed (event.previous and event.current are bit masks)."""
 
+    def on_grasped(self, world, event):
+        """The glove's hand took hold of a graspable rigid body (event.object)."""
+
+    def on_released(self, world, event):
+        """The hand let the body go."""
+
     def on_device_lost(self, world, event):
         """The force device was lost (unplugged or failed): no force reaches it."""
 

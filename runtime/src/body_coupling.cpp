@@ -12,8 +12,10 @@ BodyCoupling::BodyCoupling(const Scene& scene, const physics::PhysicsWorld& phys
     if (scene.objects[i].haptic) body_of_touchable_.push_back(physics.body_of(i));
   }
   totals_.count = static_cast<std::uint32_t>(std::min(physics.body_count(), kMaxMovingObjects));
-  for (std::size_t k = 0; k < totals_.count; ++k)
+  for (std::size_t k = 0; k < totals_.count; ++k) {
     graspable_.push_back(scene.objects[physics.body_object(k)].graspable ? 1 : 0);
+    object_of_body_.push_back(static_cast<std::int32_t>(physics.body_object(k)));
+  }
 }
 
 void BodyCoupling::hold(int body, const RigidPose& pose) noexcept {
@@ -34,6 +36,12 @@ bool BodyCoupling::pose_of(int body, RigidPose& out) const noexcept {
   if (static_cast<std::uint32_t>(body) >= p.count) return false;
   out = p.poses[body].pose;
   return true;
+}
+
+std::int32_t BodyCoupling::body_object(int body) const noexcept {
+  return body >= 0 && static_cast<std::size_t>(body) < object_of_body_.size()
+             ? object_of_body_[static_cast<std::size_t>(body)]
+             : -1;
 }
 
 bool BodyCoupling::graspable(int body) const noexcept {

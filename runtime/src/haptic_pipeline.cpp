@@ -95,6 +95,7 @@ void HapticPipeline::tell_hook(std::uint64_t index, std::int64_t wake_ns, const 
   t.glove_ok = glove.ok;
   t.world = &world_;
   t.fingers = fingers_ ? &fingers_->worlds() : nullptr;
+  t.held_object = bodies_ != nullptr ? bodies_->body_object(grasp_.held()) : -1;
   hook_->after_tick(t);
 }
 

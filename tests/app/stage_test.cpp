@@ -631,3 +631,51 @@ TEST(AppStage, TicksApplyingEditsMakeNoHeapAllocation) {
 
 }  // namespace
 }  // namespace tactus::app
+
+namespace tactus::app {
+namespace {
+
+struct GraspCounting final : Application {
+  std::vector<std::pair<char, std::uint32_t>> seen;  // 'g' grasped, 'r' released, and the object
+  void on_grasped(World&, const GraspEvent& e) override { seen.emplace_back('g', e.object); }
+  void on_released(World&, const GraspEvent& e) override { seen.emplace_back('r', e.object); }
+};
+
+// The pipeline reports which body the hand holds each tick (TickOutcome::held_object); the stage
+// turns a change into grasped and released events, once each, in order, at the next frame.
+TEST(AppStage, GraspAndReleaseOfABodyAreEventsOnceEach) {
+  Scene scene;
+  for (int i = 0; i < 3; ++i) {
+    SceneObject o;
+    o.name = "box" + std::to_string(i);
+    o.mesh = make_box(0.02, 0.02, 0.02);
+    o.dynamics = Dynamics{0.1, 0.0, 0.5, BodyShape::box};
+    o.graspable = true;
+    scene.objects.push_back(std::move(o));
+  }
+  auto stage = Stage::create(scene, {});
+  ASSERT_TRUE(stage.ok()) << stage.error().message;
+  GraspCounting app;
+  (*stage)->start(app);
+  runtime::TickOutcome t;
+  auto tick = [&](std::int32_t held) {
+    t.index++;
+    t.held_object = held;
+    (*stage)->after_tick(t);
+  };
+  for (int i = 0; i < 5; ++i) tick(-1);
+  for (int i = 0; i < 5; ++i) tick(1);
+  (*stage)->frame(app, 0.016);
+  ASSERT_EQ(app.seen.size(), 1u);
+  EXPECT_EQ(app.seen[0], std::make_pair('g', 1u));
+  tick(2);  // let go of one and took another in the same tick
+  tick(-1);
+  (*stage)->frame(app, 0.016);
+  ASSERT_EQ(app.seen.size(), 4u);
+  EXPECT_EQ(app.seen[1], std::make_pair('r', 1u));
+  EXPECT_EQ(app.seen[2], std::make_pair('g', 2u));
+  EXPECT_EQ(app.seen[3], std::make_pair('r', 2u));
+}
+
+}  // namespace
+}  // namespace tactus::app

@@ -46,13 +46,22 @@ struct RenderEdit {
   Camera camera;
 };
 
-enum class EventKind : std::uint8_t { contact_began, contact_ended, button_changed, device_lost, device_found };
+enum class EventKind : std::uint8_t {
+  contact_began,
+  contact_ended,
+  button_changed,
+  device_lost,
+  device_found,
+  grasped,
+  released
+};
 
 struct Event {
   EventKind kind = EventKind::contact_began;
   ContactEvent contact;
   ButtonEvent button;
   DeviceEvent device;
+  GraspEvent grasp;
 };
 
 /// Proxies whose contacts are tracked: the device's, then the five fingertips.
@@ -78,6 +87,7 @@ struct Channels {
   std::array<std::array<std::int32_t, 3>, kTouchers> touching{};  // scene indices
   std::array<std::size_t, kTouchers> touching_count{};
   bool lost = false;
+  std::int32_t held = -1;  // the scene object the hand holds, -1: none
   bool have_device_buttons = false;
   bool have_glove_buttons = false;
   std::uint32_t device_buttons = 0;

@@ -100,6 +100,12 @@ void Stage::frame(Application& app, double dt_s) {
       case detail::EventKind::device_found:
         app.on_device_found(*world_, e.device);
         break;
+      case detail::EventKind::grasped:
+        app.on_grasped(*world_, e.grasp);
+        break;
+      case detail::EventKind::released:
+        app.on_released(*world_, e.grasp);
+        break;
     }
   }
   app.on_frame(*world_, dt_s);
@@ -197,6 +203,20 @@ void Stage::detect_events(const runtime::TickOutcome& tick) noexcept {
   if (tick.usable) buttons(ButtonSource::force_device, tick.device_buttons, ch.have_device_buttons, ch.device_buttons);
   if (tick.hand != nullptr && tick.glove_ok)
     buttons(ButtonSource::glove, tick.hand->buttons, ch.have_glove_buttons, ch.glove_buttons);
+  if (tick.held_object != ch.held) {
+    detail::Event ev;
+    if (ch.held >= 0) {
+      ev.kind = detail::EventKind::released;
+      ev.grasp = {static_cast<std::uint32_t>(ch.held), tick.index, tick.wake_ns};
+      push(ev);
+    }
+    if (tick.held_object >= 0) {
+      ev.kind = detail::EventKind::grasped;
+      ev.grasp = {static_cast<std::uint32_t>(tick.held_object), tick.index, tick.wake_ns};
+      push(ev);
+    }
+    ch.held = tick.held_object;
+  }
   const bool lost = tick.state == DeviceState::lost || tick.state == DeviceState::error;
   if (lost != ch.lost && (lost || tick.state == DeviceState::ok)) {
     detail::Event ev;

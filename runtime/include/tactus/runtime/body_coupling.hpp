@@ -42,6 +42,8 @@ class BodyCoupling {
   void release(int body, const Vec3& velocity) noexcept;
   /// Body `body`'s pose as last acquired; false while none was.
   [[nodiscard]] bool pose_of(int body, RigidPose& out) const noexcept;
+  /// The scene object of body `body`, -1 for no body.
+  [[nodiscard]] std::int32_t body_object(int body) const noexcept;
   /// Whether the scene marks body `body` graspable.
   [[nodiscard]] bool graspable(int body) const noexcept;
 
@@ -52,7 +54,8 @@ class BodyCoupling {
  private:
   physics::BodyLink& link_;
   std::vector<int> body_of_touchable_;
-  std::vector<std::uint8_t> graspable_;  // per body
+  std::vector<std::uint8_t> graspable_;       // per body
+  std::vector<std::int32_t> object_of_body_;  // scene index per body
   physics::BodyPushes totals_{};
   bool have_poses_ = false;
 };

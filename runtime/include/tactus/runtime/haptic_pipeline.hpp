@@ -57,6 +57,8 @@ struct TickOutcome {
   const HandPose* hand = nullptr;    // the glove's newest pose; nullptr without a glove
   bool glove_ok = false;
   const haptics::HapticWorld* world = nullptr;
+  /// The rigid body the glove's hand holds (index into Scene::objects), -1 when none.
+  std::int32_t held_object = -1;
   /// The fingertips' worlds (thumb..pinky) with a glove's finger servos, else nullptr.
   const std::array<haptics::HapticWorld, HandPose::kFingers>* fingers = nullptr;
 };

@@ -37,6 +37,16 @@ class Application {
     (void)world;
     (void)e;
   }
+  /// The glove's hand took hold of a graspable body (docs/physics.md).
+  virtual void on_grasped(World& world, const GraspEvent& e) {
+    (void)world;
+    (void)e;
+  }
+  /// The hand let the body go (it falls from where the hand left it).
+  virtual void on_released(World& world, const GraspEvent& e) {
+    (void)world;
+    (void)e;
+  }
   virtual void on_device_lost(World& world, const DeviceEvent& e) {
     (void)world;
     (void)e;

@@ -77,6 +77,20 @@ SessionDevices OpenedDevices::session_devices() const {
 
 namespace {
 
+/// The simulated hand's target (device frame) at time t_s: the scene's devices.sim_hand (world
+/// frame) or the demo script, on a clock that starts when the loops do (t0_s; until then, infinite,
+/// the hand holds the script's first position).
+std::function<Vec3(double)> scripted_hand(const DeviceChoice& choice, const std::shared_ptr<std::atomic<double>>& t0_s,
+                                          const Vec3& world_offset) {
+  if (!choice.sim_hand) {
+    return [t0_s](double t_s) { return demo_hand_target_m(t_s - t0_s->load(std::memory_order_relaxed)); };
+  }
+  return [t0_s, path = *choice.sim_hand, world_offset](double t_s) {
+    const double t = std::max(0.0, t_s - t0_s->load(std::memory_order_relaxed));
+    return motion_pose(path, RigidPose{}, t).translation_m - world_offset;
+  };
+}
+
 /// The serial port of the first OpenGloves glove on the USB bus, or why there is none.
 Result<std::string> find_opengloves_port() {
   drivers::ProbeOptions po;
@@ -111,15 +125,7 @@ Result<OpenedDevices> open_devices(const DeviceChoice& choice, Clock& clock) {
     // The script's clock starts when the session starts its loops (on_start); until then the hand
     // holds the script's first position.
     auto t0_s = std::make_shared<std::atomic<double>>(std::numeric_limits<double>::infinity());
-    if (choice.sim_hand) {
-      to.hand_target_m = [t0_s, path = *choice.sim_hand, offset = out.mapping.offset_m](double t_s) {
-        // Before the loops start (t0 infinite) the hand holds the first key.
-        const double t = std::max(0.0, t_s - t0_s->load(std::memory_order_relaxed));
-        return motion_pose(path, RigidPose{}, t).translation_m - offset;
-      };
-    } else {
-      to.hand_target_m = [t0_s](double t_s) { return demo_hand_target_m(t_s - t0_s->load(std::memory_order_relaxed)); };
-    }
+    to.hand_target_m = scripted_hand(choice, t0_s, out.mapping.offset_m);
     out.on_start = [t0_s, &clock] { t0_s->store(static_cast<double>(clock.now_ns()) * 1e-9); };
     to.start_homed = true;  // the scripted hand does not sweep the grip through its range
     auto twin = std::make_unique<sim::FalconTwin>(clock, to);

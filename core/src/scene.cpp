@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <initializer_list>
 #include <limits>
@@ -53,6 +54,22 @@ std::array<double, 16> Transform::matrix() const noexcept {
   m[14] = translate_m.z;
   m[15] = 1.0;
   return m;
+}
+
+std::array<double, 5> FingerScript::at(double t_s) const noexcept {
+  if (keys.empty()) return {};
+  const double first = keys.front().t_s, last = keys.back().t_s;
+  double t = std::isfinite(t_s) ? t_s : first;
+  if (loop && last > first && t > last) t = first + std::fmod(t - first, last - first);
+  if (t <= first) return keys.front().curl;
+  if (t >= last) return keys.back().curl;
+  const auto next = std::upper_bound(keys.begin(), keys.end(), t, [](double v, const Key& k) { return v < k.t_s; });
+  const Key& b = *next;
+  const Key& a = *(next - 1);
+  const double u = (t - a.t_s) / (b.t_s - a.t_s);
+  std::array<double, 5> out{};
+  for (std::size_t f = 0; f < out.size(); ++f) out[f] = a.curl[f] + (b.curl[f] - a.curl[f]) * u;
+  return out;
 }
 
 Vec3 Transform::apply_point(const Vec3& p) const noexcept {
@@ -356,6 +373,37 @@ Motion read_sim_hand(const Reader& r) {
   return m;
 }
 
+/// devices.sim_glove: {"loop", "keys": [{"t", "curl": [thumb, index, middle, ring, pinky]}]}.
+FingerScript read_sim_glove(const Reader& r) {
+  if (!r.at_self().is_object()) Reader::fail(r.path(), "expected an object");
+  r.expect_object({"loop", "keys"});
+  Motion times;  // the keys' times, checked as every keyframed list is
+  times.loop = r.boolean("loop", false);
+  FingerScript script;
+  script.loop = times.loop;
+  read_keys(r, {"t", "curl"}, "script", times, [&script](const Reader& k, Keyframe& key) {
+    require(k.has("curl"), k.child("curl"), "missing");
+    const auto& c = k.at("curl");
+    require(c.is_array() && c.size() == 5, k.child("curl"), "expected 5 numbers (thumb, index, middle, ring, pinky)");
+    FingerScript::Key out;
+    out.t_s = k.number("t", 0.0, true);
+    for (std::size_t f = 0; f < 5; ++f) {
+      const std::string at = k.child("curl") + "[" + std::to_string(f) + "]";
+      require(c[f].is_number() && std::isfinite(c[f].get<double>()), at, "expected a number");
+      out.curl[f] = c[f].get<double>();
+      require(out.curl[f] >= 0.0 && out.curl[f] <= 1.0, at, "must be in [0, 1]");
+    }
+    script.keys.push_back(out);
+    (void)key;
+  });
+  if (script.loop) {
+    require(script.keys.front().curl == script.keys.back().curl,
+            r.child("keys") + "[" + std::to_string(script.keys.size() - 1) + "]",
+            "a looping script must end where it starts, or the fingers jump");
+  }
+  return script;
+}
+
 Motion read_motion(const Reader& r) {
   if (!r.at_self().is_object()) Reader::fail(r.path(), "expected an object");
   Motion m;
@@ -615,10 +663,11 @@ Scene read_scene(const json& j, const std::filesystem::path& base_dir) {
   Scene s;
   if (r.has("devices")) {
     const Reader d(r.at("devices"), "devices");
-    d.expect_object({"force", "glove", "sim_hand"});
+    d.expect_object({"force", "glove", "sim_hand", "sim_glove"});
     s.devices.force = d.string("force", "");
     s.devices.glove = d.string("glove", "");
     if (d.has("sim_hand")) s.devices.sim_hand = read_sim_hand(Reader(d.at("sim_hand"), d.child("sim_hand")));
+    if (d.has("sim_glove")) s.devices.sim_glove = read_sim_glove(Reader(d.at("sim_glove"), d.child("sim_glove")));
     const auto& fo = s.devices.force;
     require(fo.empty() || fo == "sim" || fo == "falcon" || (fo.rfind("evdev:", 0) == 0 && fo.size() > 6),
             "devices.force", "expected \"sim\", \"falcon\" or \"evdev:PATH\", got \"" + fo + "\"");

@@ -155,6 +155,9 @@ struct PhysicsWorld::Impl {
     btTransform at(bt(base.rotation), bt(base.translation_m + rotate(base.rotation, c)));
     btRigidBody* r = add(std::move(shape), d.mass_kg, at, d.friction, d.restitution);
     r->setActivationState(DISABLE_DEACTIVATION);  // a pushed or held body never sleeps
+    // A ball's contact is a point: without rolling resistance it rolls on for ever. A lever arm of
+    // 2 % of its radius (rubber on wood) stops a ball let go on a table within a few centimetres.
+    if (d.shape == BodyShape::sphere) r->setRollingFriction(0.02 * std::max({half.x, half.y, half.z}));
     // Continuous collision for a body falling or pushed faster than a third of its size a step.
     const double smallest = std::min({half.x, half.y, half.z});
     r->setCcdMotionThreshold(smallest * 0.5);

@@ -191,6 +191,7 @@ runtime::DeviceChoice device_choice(const SessionFlags& f, const Scene& scene) {
   if (f.sim && c.glove != "none" && c.glove != "sim-opengloves") c.glove = "sim";
   c.firmware = f.firmware;
   c.sim_hand = scene.devices.sim_hand;
+  c.sim_glove = scene.devices.sim_glove;
   c.inject_latency_ns = static_cast<std::int64_t>(std::llround(f.inject_latency_ms * 1e6));
   return c;
 }

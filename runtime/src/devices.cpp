@@ -114,6 +114,9 @@ Result<OpenedDevices> open_devices(const DeviceChoice& choice, Clock& clock) {
                  ErrorCode::invalid_argument};
   OpenedDevices out;
   out.mapping.offset_m = {0.0, 0.045, 0.0};
+  // The simulated devices' scripts run on a clock that starts when the session starts its loops
+  // (on_start); until then the hand and the fingers hold their scripts' first keys.
+  auto t0_s = std::make_shared<std::atomic<double>>(std::numeric_limits<double>::infinity());
   drivers::FalconOptions fo;
   // Ctrl-C during the firmware load or while the arms wait to be homed ends the open at once.
   // A caller that keeps its own SIGINT handler (an embedding interpreter) gets none installed here.
@@ -122,9 +125,6 @@ Result<OpenedDevices> open_devices(const DeviceChoice& choice, Clock& clock) {
   };
   if (choice.force == "sim") {
     sim::FalconTwinOptions to;
-    // The script's clock starts when the session starts its loops (on_start); until then the hand
-    // holds the script's first position.
-    auto t0_s = std::make_shared<std::atomic<double>>(std::numeric_limits<double>::infinity());
     to.hand_target_m = scripted_hand(choice, t0_s, out.mapping.offset_m);
     out.on_start = [t0_s, &clock] { t0_s->store(static_cast<double>(clock.now_ns()) * 1e-9); };
     to.start_homed = true;  // the scripted hand does not sweep the grip through its range
@@ -188,10 +188,20 @@ Result<OpenedDevices> open_devices(const DeviceChoice& choice, Clock& clock) {
   } else if (choice.glove == "sim-opengloves") {
     // A LucidGloves-style glove with servos: the simulated hand closes and opens every 4 s.
     sim::OpenGlovesTwinOptions go;
-    go.curl01 = [](double t) {
-      const float c = static_cast<float>(0.5 - 0.5 * std::cos(2.0 * 3.141592653589793 * t / 4.0));
-      return std::array<float, 5>{0.6f * c, c, c, c, c};
-    };
+    if (choice.sim_glove) {
+      go.curl01 = [t0_s, script = *choice.sim_glove](double t_s) {
+        const auto c = script.at(std::max(0.0, t_s - t0_s->load(std::memory_order_relaxed)));
+        std::array<float, 5> curl{};
+        for (std::size_t f = 0; f < curl.size(); ++f) curl[f] = static_cast<float>(c[f]);
+        return curl;
+      };
+      if (!out.on_start) out.on_start = [t0_s, &clock] { t0_s->store(static_cast<double>(clock.now_ns()) * 1e-9); };
+    } else {
+      go.curl01 = [](double t) {
+        const float c = static_cast<float>(0.5 - 0.5 * std::cos(2.0 * 3.141592653589793 * t / 4.0));
+        return std::array<float, 5>{0.6f * c, c, c, c, c};
+      };
+    }
     auto twin = std::make_unique<sim::OpenGlovesTwin>(clock, std::move(go));
     out.opengloves_twin = twin.get();
     auto glove = drivers::OpenGlovesDevice::open(std::move(twin), clock, {});

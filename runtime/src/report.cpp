@@ -52,7 +52,9 @@ nlohmann::json session_json(const SessionReport& r) {
                     {"missed_periods", r.physics.missed},
                     {"speeds_clamped", r.physics_speeds_clamped},
                     {"pushes_clamped", r.physics_pushes_clamped},
-                    {"pushes_dropped", r.physics_pushes_dropped}};
+                    {"pushes_dropped", r.physics_pushes_dropped},
+                    {"grasps", r.grasps},
+                    {"releases", r.releases}};
     if (r.physics.tick_compute_ns.count() > 0) j["physics"]["step_us"] = distribution_us(r.physics.tick_compute_ns);
   }
   put("input_to_force_us", r.input_to_force_ns);

@@ -310,6 +310,8 @@ SessionReport Session::assemble_report() {
     report_.physics_speeds_clamped = physics_->stats().speeds_clamped;
     report_.physics_pushes_clamped = physics_->stats().pushes_clamped;
     report_.physics_pushes_dropped = physics_->stats().pushes_dropped;
+    report_.grasps = pipeline_->grasp().grasps();
+    report_.releases = pipeline_->grasp().releases();
   }
   add_haptic_figures(report_);
   add_render_figures(report_);

@@ -112,7 +112,8 @@ EVERY_KEY = {
     "shading": "phong",
     "haptics": {"proxy_radius": 0.002},
     "devices": {"force": "sim", "glove": "sim",
-                "sim_hand": {"loop": True, "keys": [{"t": 0, "position": [0, 0.05, 0]}, {"t": 1, "position": [0, 0.05, 0]}]}},
+                "sim_hand": {"loop": True, "keys": [{"t": 0, "position": [0, 0.05, 0]}, {"t": 1, "position": [0, 0.05, 0]}]},
+                "sim_glove": {"loop": False, "keys": [{"t": 0, "curl": [0, 0.5, 0.5, 0.5, 0.5]}]}},
     "objects": [
         {"name": "ring", "mesh": {"builtin": "torus", "ring_radius": 0.05, "tube_radius": 0.01, "ring_segments": 30,
                                   "tube_segments": 10},
@@ -174,6 +175,8 @@ BAD = {
     "unknown glove": {"devices": {"glove": "cyberglove"}},
     "sim hand without keys": {"devices": {"sim_hand": {"loop": False}}},
     "sim hand key without a position": {"devices": {"sim_hand": {"keys": [{"t": 0}]}}},
+    "sim glove curl of four fingers": {"devices": {"sim_glove": {"keys": [{"t": 0, "curl": [0, 0, 0, 0]}]}}},
+    "sim glove curl above 1": {"devices": {"sim_glove": {"keys": [{"t": 0, "curl": [0, 2, 0, 0, 0]}]}}},
     "objects not an array": {"objects": {}},
     "units not a length unit": {"objects": [{"mesh": {"file": "tri.obj", "units": "inch"}}]},
     "units on a built-in": {"objects": [{"mesh": {"builtin": "box", "units": "mm"}}]},

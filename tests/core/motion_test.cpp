@@ -219,6 +219,32 @@ TEST(SceneMotion, TheSimulatedHandsPathParsesAndEveryBadKeyIsNamed) {
                "devices.sim_hand.keys[0].position[1]");
 }
 
+TEST(SceneMotion, TheSimulatedGlovesScriptParsesAndEveryBadKeyIsNamed) {
+  const auto r = parse(R"({"devices":{"sim_glove":{"loop":true,"keys":[{"t":0,"curl":[0,0,0,0,0]},
+                                                                     {"t":1,"curl":[0.5,1,0,0,0.2]},
+                                                                     {"t":2,"curl":[0,0,0,0,0]}]}}})");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_TRUE(r->devices.sim_glove.has_value());
+  const FingerScript& g = *r->devices.sim_glove;
+  EXPECT_DOUBLE_EQ(g.at(0.5)[1], 0.5);
+  EXPECT_DOUBLE_EQ(g.at(1.0)[4], 0.2);
+  EXPECT_DOUBLE_EQ(g.at(2.5)[1], 0.5);  // looped
+  EXPECT_DOUBLE_EQ(g.at(-1.0)[1], 0.0);
+  const auto bad = ErrorCode::invalid_argument;
+  expect_error(R"({"devices":{"sim_glove":{"keys":[{"t":0}]}}})", bad, "devices.sim_glove.keys[0].curl");
+  expect_error(R"({"devices":{"sim_glove":{"keys":[{"t":0,"curl":[0,0,0,0]}]}}})", bad,
+               "devices.sim_glove.keys[0].curl");
+  expect_error(R"({"devices":{"sim_glove":{"keys":[{"t":0,"curl":[0,0,1.5,0,0]}]}}})", bad,
+               "devices.sim_glove.keys[0].curl[2]");
+  expect_error(R"({"devices":{"sim_glove":{"keys":[{"t":0,"curl":[0,0,"x",0,0]}]}}})", bad,
+               "devices.sim_glove.keys[0].curl[2]");
+  expect_error(R"({"devices":{"sim_glove":{"keys":[{"t":1,"curl":[0,0,0,0,0]},{"t":0.5,"curl":[0,0,0,0,0]}]}}})", bad,
+               "devices.sim_glove.keys[1].t");
+  expect_error(
+      R"({"devices":{"sim_glove":{"loop":true,"keys":[{"t":0,"curl":[0,0,0,0,0]},{"t":1,"curl":[1,0,0,0,0]}]}}})", bad,
+      "devices.sim_glove.keys[1]");
+}
+
 TEST(SceneMotion, MovingObjectsAreBoundedAtLoad) {
   auto scene_with = [](std::size_t n) {
     std::string objs;

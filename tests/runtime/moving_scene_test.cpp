@@ -139,6 +139,29 @@ TEST(MovingScene, ARigidBodyPushedByTheHandIsDrawnWhereThePhysicsMovedIt) {
   EXPECT_LE(pushed_report.at("max_force_n").get<double>(), pushed_report.at("max_force_limit_n").get<double>());
 }
 
+// The pick-and-place demo as a user runs it: its scripted hand (devices.sim_hand) pushes the red
+// box, then the simulated glove's scripted fingers (devices.sim_glove) pinch the ball off its post,
+// carry it and open: one grasp and one release, every force within the device's limit.
+TEST(MovingScene, ThePickAndPlaceDemoGraspsTheBallAndLetsItGo) {
+  const auto dir = std::filesystem::temp_directory_path() / ("tactus_pick_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const int status = run_tactus("run --scene " + std::string(TACTUS_SOURCE_DIR) +
+                                "/scenes/pick-and-place.json --sim --headless --duration 8.5 --width 64 --height 48 "
+                                "--out " +
+                                (dir / "out").string());
+  ASSERT_EQ(status, 0);
+  std::ifstream jf(dir / "out" / "run.json");
+  const auto j = nlohmann::json::parse(jf);
+  const auto& p = j.at("physics");
+  EXPECT_EQ(p.at("bodies").get<int>(), 4);
+  EXPECT_EQ(p.at("grasps").get<int>(), 1) << "the fingers took the ball";
+  EXPECT_EQ(p.at("releases").get<int>(), 1) << "the hand let it go";
+  EXPECT_EQ(p.at("pushes_dropped").get<int>(), 0);
+  EXPECT_LE(j.at("max_force_n").get<double>(), j.at("max_force_limit_n").get<double>());
+  std::filesystem::remove_all(dir);
+}
+
 // The demo scene with its floor turning and its sphere swaying, touched by the simulated hand: the
 // session runs, the hand is in contact for much of it and the force stays within the device's limit.
 TEST(MovingScene, TheSimulatedHandTouchesMovingObjectsWithinTheForceLimit) {

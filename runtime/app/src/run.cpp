@@ -88,6 +88,7 @@ Result<RunReport> run(Application& app, const Scene& scene, const SessionOptions
   choice.glove = options.glove;
   choice.cancel = options.stop;
   choice.sim_hand = scene.devices.sim_hand;
+  choice.sim_glove = scene.devices.sim_glove;
   // With stop_on_signals the handlers are in before the devices open: Ctrl-C during a Falcon's
   // firmware load ends the open, as in a session.
   if (options.stop_on_signals) (void)runtime::install_stop_signals();

@@ -135,6 +135,20 @@ struct HapticsConfig {
 };
 
 /// Extension of the contract: which devices drive the scene. The command line overrides them.
+/// A simulated glove's scripted fingers: each key the curl 0..1 of thumb..pinky at t_s (seconds
+/// from the session's first tick); linear between keys, held before the first and after the last,
+/// or with `loop` repeated with the period last.t − first.t (the last key must equal the first).
+struct FingerScript {
+  struct Key {
+    double t_s = 0.0;
+    std::array<double, 5> curl{};
+  };
+  bool loop = false;
+  std::vector<Key> keys;
+  /// The curls at `t_s`.
+  [[nodiscard]] std::array<double, 5> at(double t_s) const noexcept;
+};
+
 struct DeviceConfig {
   std::string force;  // "sim", "falcon", "evdev:/dev/input/eventN"; empty = not set
   std::string glove;  // "none", "sim", "5dt", "opengloves:/dev/ttyUSB0"; empty = not set
@@ -142,6 +156,9 @@ struct DeviceConfig {
   /// time from the session's first tick, as keyframes (Keyframe::translate_m; linear between keys,
   /// held after the last, or looped). Absent: the built-in demo script. Real devices ignore it.
   std::optional<Motion> sim_hand;
+  /// The simulated glove's scripted fingers (`sim` and `sim-opengloves`), on the same clock as
+  /// sim_hand. Absent: each glove's own script. Real gloves ignore it.
+  std::optional<FingerScript> sim_glove;
 };
 
 struct Scene {

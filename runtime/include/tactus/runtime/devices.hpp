@@ -16,6 +16,7 @@
 #include "tactus/core/device.hpp"
 #include "tactus/core/motion.hpp"
 #include "tactus/core/result.hpp"
+#include "tactus/core/scene.hpp"
 #include "tactus/runtime/session.hpp"
 #include "tactus/sim/hid/twins.hpp"
 
@@ -38,6 +39,9 @@ struct DeviceChoice {
   /// The simulated force device's scripted hand (a scene's devices.sim_hand, world frame);
   /// absent: demo_hand_target_m.
   std::optional<Motion> sim_hand;
+  /// The simulated OpenGloves glove's scripted fingers (a scene's devices.sim_glove), on the same
+  /// clock as sim_hand; absent: it closes and opens every 4 s.
+  std::optional<FingerScript> sim_glove;
 };
 
 /// What a device's driver counted of its traffic, in the driver's own terms (frames decoded,

@@ -148,6 +148,7 @@ struct SessionReport {
   PeriodicStats physics;
   std::size_t bodies = 0;
   std::uint64_t physics_speeds_clamped = 0, physics_pushes_clamped = 0, physics_pushes_dropped = 0;
+  std::uint64_t grasps = 0, releases = 0;  // bodies the glove's hand took and let go
   double haptic_hz = 0.0;
   double render_hz = 0.0;
   /// The rate the render loop paced itself to: the rate asked for, or in a window the monitor's

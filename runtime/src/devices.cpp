@@ -91,6 +91,24 @@ std::function<Vec3(double)> scripted_hand(const DeviceChoice& choice, const std:
   };
 }
 
+/// The simulated OpenGloves glove's curls (thumb..pinky) at time t_s: the scene's devices.sim_glove
+/// on the scripted hand's clock, or a hand that closes and opens every 4 s.
+std::function<std::array<float, 5>(double)> scripted_fingers(const DeviceChoice& choice,
+                                                             const std::shared_ptr<std::atomic<double>>& t0_s) {
+  if (!choice.sim_glove) {
+    return [](double t) {
+      const float c = static_cast<float>(0.5 - 0.5 * std::cos(2.0 * 3.141592653589793 * t / 4.0));
+      return std::array<float, 5>{0.6f * c, c, c, c, c};
+    };
+  }
+  return [t0_s, script = *choice.sim_glove](double t_s) {
+    const auto c = script.at(std::max(0.0, t_s - t0_s->load(std::memory_order_relaxed)));
+    std::array<float, 5> curl{};
+    for (std::size_t f = 0; f < curl.size(); ++f) curl[f] = static_cast<float>(c[f]);
+    return curl;
+  };
+}
+
 /// The serial port of the first OpenGloves glove on the USB bus, or why there is none.
 Result<std::string> find_opengloves_port() {
   drivers::ProbeOptions po;
@@ -186,21 +204,12 @@ Result<OpenedDevices> open_devices(const DeviceChoice& choice, Clock& clock) {
     out.glove = std::move(glove).value();
     out.description += " + 5DT Data Glove Ultra";
   } else if (choice.glove == "sim-opengloves") {
-    // A LucidGloves-style glove with servos: the simulated hand closes and opens every 4 s.
+    // A LucidGloves-style glove with servos: the scene's devices.sim_glove, else the simulated hand
+    // closes and opens every 4 s.
     sim::OpenGlovesTwinOptions go;
-    if (choice.sim_glove) {
-      go.curl01 = [t0_s, script = *choice.sim_glove](double t_s) {
-        const auto c = script.at(std::max(0.0, t_s - t0_s->load(std::memory_order_relaxed)));
-        std::array<float, 5> curl{};
-        for (std::size_t f = 0; f < curl.size(); ++f) curl[f] = static_cast<float>(c[f]);
-        return curl;
-      };
-      if (!out.on_start) out.on_start = [t0_s, &clock] { t0_s->store(static_cast<double>(clock.now_ns()) * 1e-9); };
-    } else {
-      go.curl01 = [](double t) {
-        const float c = static_cast<float>(0.5 - 0.5 * std::cos(2.0 * 3.141592653589793 * t / 4.0));
-        return std::array<float, 5>{0.6f * c, c, c, c, c};
-      };
+    go.curl01 = scripted_fingers(choice, t0_s);
+    if (choice.sim_glove && !out.on_start) {
+      out.on_start = [t0_s, &clock] { t0_s->store(static_cast<double>(clock.now_ns()) * 1e-9); };
     }
     auto twin = std::make_unique<sim::OpenGlovesTwin>(clock, std::move(go));
     out.opengloves_twin = twin.get();

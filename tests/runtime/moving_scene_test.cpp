@@ -158,6 +158,9 @@ TEST(MovingScene, ThePickAndPlaceDemoGraspsTheBallAndLetsItGo) {
   EXPECT_EQ(p.at("grasps").get<int>(), 1) << "the fingers took the ball";
   EXPECT_EQ(p.at("releases").get<int>(), 1) << "the hand let it go";
   EXPECT_EQ(p.at("pushes_dropped").get<int>(), 0);
+  // Nothing flies: a body overlapping another at rest is thrown out of it far faster than anything
+  // in the scene moves, and the speed cap would count it.
+  EXPECT_EQ(p.at("speeds_clamped").get<int>(), 0);
   EXPECT_LE(j.at("max_force_n").get<double>(), j.at("max_force_limit_n").get<double>());
   std::filesystem::remove_all(dir);
 }
